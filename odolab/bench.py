@@ -14,7 +14,7 @@ from pathlib import Path
 from odolab import tracks
 from odolab.experiments import quadruped as quad
 from odolab.experiments.diffdrive import line_spin_protocol
-from odolab.experiments.track import track_protocol, track_runs
+from odolab.experiments.track import DT, track_protocol, track_runs
 from odolab.errors import DiffDriveGeometry, DiffDriveErrors
 from odolab.robots.carlike import CarGeometry, CarLikeRobot
 from odolab.robots.diffdrive import DiffDriveRobot
@@ -36,8 +36,8 @@ def _bare_pymunk(world, steps):
 def _car_steps(runs):
     """Robot-steps per second of the car's 30 + 30 laps, and the same bodies in bare pymunk."""
     laps, seconds = _timed(track_runs, CarGeometry().with_errors(1.0351, 1.0426), runs=runs)
-    steps = len(laps[0].log.time) * int(round(tracks.CONTROL_PERIOD / 0.005))
-    world = World(dt=0.005)
+    steps = len(laps[0].log.time) * int(round(tracks.CONTROL_PERIOD / DT))
+    world = World(dt=DT)
     for i in range(2 * runs):
         CarLikeRobot(world, position=(0.0, 6.0 * i))
     bare = _bare_pymunk(world, steps)
@@ -67,8 +67,17 @@ def _quadruped_steps():
     return len(logs) * steps / seconds, len(logs) * steps / bare
 
 
+def _run_and_render(app):
+    """What a click costs: the app's run, and its figures rendered as the notebook would."""
+    import matplotlib.pyplot as plt
+    app.run()
+    for number in plt.get_fignums():
+        plt.figure(number).canvas.draw()
+
+
 def _widget_interaction():
-    """Seconds for one interaction with the track app: a slider moved, one lap each way re-run and redrawn."""
+    """Seconds for one interaction with the track app: a slider moved, one lap each way re-run and redrawn
+    (the figure rendered, as the notebook's inline backend does)."""
     import contextlib
     import io
 
@@ -81,8 +90,9 @@ def _widget_interaction():
         with contextlib.redirect_stdout(io.StringIO()):   # the app prints its table into its output
             app = TrackApp(runs=1)
             app.run()                                  # the first run fits the steering servo once
+            plt.close("all")
             app.errors["tread"].value = 1.0
-            _, seconds = _timed(app.run)
+            _, seconds = _timed(_run_and_render, app)
         plt.close("all")
     finally:
         plt.switch_backend(backend)

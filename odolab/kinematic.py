@@ -54,7 +54,8 @@ def drive(nominal, true, programs, *, increments_per_rev, rng, method="midpoint"
     pose, odo = np.zeros((n, 3)), np.zeros((n, 3))
     log = {"time": [], "counts": [], "odometry": [], "pose": []}
     t = 0.0
-    while np.any(seg < length) and t < _time_limit(programs):
+    limit = _time_limit(programs)
+    while np.any(seg < length) and t < limit:
         counts = wheels.counts()
         delta = (counts - last) * sf
         last = counts
@@ -95,7 +96,8 @@ def drive_cars(nominal, true, programs, starts, *, increments_per_rev, gyro, rng
     pose = np.array(starts, dtype=float)
     log = {"time": [], "counts": [], "pose": [], "gyro": []}
     t = 0.0
-    while np.any(seg < length) and t < _time_limit(programs):
+    limit = _time_limit(programs)
+    while np.any(seg < length) and t < limit:
         counts = wheels.counts()
         distance = ((counts - last) * sf).mean(axis=1)
         last = counts

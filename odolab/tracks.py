@@ -310,7 +310,8 @@ class _CarComputer:
     def read(self):
         """Encoder counts and the distance (m, nominal) each car moved since the last cycle."""
         counts = self.counts()
-        distance = ((counts - self.last) * self.sf).mean(axis=1)
+        moved = (counts - self.last) * self.sf
+        distance = (moved[:, 0] + moved[:, 1]) / 2
         self.last = counts
         return counts, distance
 
@@ -323,8 +324,9 @@ class _CarComputer:
         """Open-loop throttle for ``speed`` (m/s, 0 brakes); DC motor torque via open differentials."""
         target = speed / (self.radius * self.free)
         self.throttle = np.minimum(target, self.throttle + self.ramp)   # the ESC's soft start
-        axle = self.traction.omega[self.wheels].mean(axis=1)
-        torque = self.stall * np.clip(self.throttle - axle / self.free, -1.0, 1.0)
+        wheels = self.traction.omega[self.wheels]
+        voltage = self.throttle - (wheels[:, 0] + wheels[:, 1]) / (2 * self.free)
+        torque = self.stall * np.minimum(np.maximum(voltage, -1.0), 1.0)
         self.traction.torque[self.wheels] = (torque / 2)[:, None]
 
     def sense(self):

@@ -37,6 +37,16 @@ def test_umbmark_finds_one_physical_robot_up_to_the_common_scale():
 
 
 @needs_data
+def test_least_squares_does_at_least_as_well_as_umbmark_on_held_out_runs():
+    """Every run predicted by a fit without its CW/CCW pair, pooled over the square recordings."""
+    held = logcal.compare_held_out([logs.read_dataset(f) for f in SQUARES])
+    assert sum(len(e) for e in held.errors["umbmark"].values()) == 6 * len(SQUARES)
+    assert held.rms("least_squares") <= held.rms("umbmark") < 0.008
+    before = np.vstack([logcal.held_out_errors(logs.read_dataset(f), "umbmark")[0] for f in SQUARES])
+    assert held.rms("least_squares") < np.sqrt(np.mean(np.sum(before ** 2, axis=1))) / 4
+
+
+@needs_data
 def test_line_spin_on_the_ivanjko_path():
     ds = logs.read_dataset(DATA / "diff" / "ivanjko" / "250620201618")
     g = logcal.calibrate(ds, "line_spin").geometry

@@ -4,6 +4,7 @@ import pytest
 
 from odolab import tracks
 from odolab.errors import DiffDriveErrors, DiffDriveGeometry
+from odolab.robots.carlike import CarLikeRobot
 from odolab.robots.diffdrive import DiffDriveRobot
 from odolab.robots.traction import static_loads
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
@@ -58,6 +59,24 @@ def test_slip_needs_both_speed_and_a_slippery_floor():
     _, log = _drive(World(dt=0.01, mu=0.8), tracks.line(2.0, 1.5))
     true = np.hypot(*(log.pose[-1, :2] - log.pose[0, :2]))
     assert abs(np.hypot(*log.odometry[-1, :2]) - true) < 1e-4
+
+
+@pytest.mark.parametrize("mu", [0.3, 0.8])
+def test_a_sideways_slide_is_braked_by_coulomb_friction(mu):
+    """A car thrown sideways slides to rest at the deceleration μ·g: every wheel saturates
+    at μ·N (mass splitting sums the four shares), no faster, and the slide ends.  (The light
+    front wheels ride on their kingpins: the loads carry the chassis.)"""
+    world = World(dt=0.01, mu=mu)
+    car = CarLikeRobot(world)
+    for body in (car.chassis, *car.front):
+        body.velocity = (0.0, 2.0)
+    speeds = []
+    for _ in range(150):
+        world.step()
+        speeds.append(car.chassis.velocity.y)
+    coulomb = 2.0 - mu * 9.81 * world.dt * np.arange(1, 21)      # the first 0.2 s, before it yaws
+    assert np.allclose(speeds[:20], coulomb, atol=0.005)
+    assert abs(car.chassis.velocity.rotated(-car.chassis.angle).y) < 1e-3   # no sideways slide left
 
 
 def test_same_seed_same_numbers_bit_for_bit():

@@ -203,10 +203,12 @@ def calibrate(dataset, method="least_squares", runs=None):
                           final_pos_rms(runs, m, geometry))
 
 
-def cross_validate(dataset, method="least_squares"):
-    """Held-out final position RMS (m): fit without one CW/CCW pair (or one run), test on it.
+def held_out_errors(dataset, method="least_squares"):
+    """Final position errors (n, 2) (m) of every run, each predicted by a fit it was not part of.
 
-    Returns (RMS before, RMS after) over all held-out runs.
+    Square paths of a differential drive hold out one CW/CCW pair at a time (UMBmark
+    needs both directions), any other path one run at a time.  Returns the errors
+    with the nominal geometry and with the held-out fits, in the order of the folds.
     """
     runs = dataset.runs
     square = dataset.metadata.side is not None and dataset.metadata.robot == "diff"
@@ -220,5 +222,43 @@ def cross_validate(dataset, method="least_squares"):
         g = _SOLVERS[method](dataset, train)
         before.append(final_errors(test, m, nominal_geometry(m)))
         after.append(final_errors(test, m, g))
-    rms = [float(np.sqrt(np.mean(np.sum(np.vstack(e) ** 2, axis=1)))) for e in (before, after)]
-    return rms[0], rms[1]
+    return np.vstack(before), np.vstack(after)
+
+
+def _rms(errors):
+    return float(np.sqrt(np.mean(np.sum(np.asarray(errors) ** 2, axis=1))))
+
+
+def cross_validate(dataset, method="least_squares"):
+    """Held-out final position RMS (m) before and after, over all held-out runs
+    (:func:`held_out_errors`)."""
+    before, after = held_out_errors(dataset, method)
+    return _rms(before), _rms(after)
+
+
+@dataclass(frozen=True)
+class HeldOutComparison:
+    """Methods compared on held-out runs of several datasets.
+
+    ``errors[method][dataset name]`` are the held-out final position errors (n, 2) (m).
+    """
+
+    errors: dict
+
+    def rms(self, method, dataset=None):
+        """Held-out final position RMS (m) of ``method``: on one dataset, or pooled over all runs."""
+        per = self.errors[method]
+        return _rms(per[dataset] if dataset is not None else np.vstack(list(per.values())))
+
+    def paired_test(self, a="least_squares", b="umbmark"):
+        """Wilcoxon signed-rank test (scipy.stats.wilcoxon) of the per-run error magnitudes
+        of ``a`` against ``b``, pooled over the datasets; returns (statistic, p)."""
+        from scipy import stats
+        ea, eb = (np.hypot(*np.vstack(list(self.errors[m].values())).T) for m in (a, b))
+        res = stats.wilcoxon(ea, eb)
+        return float(res.statistic), float(res.pvalue)
+
+
+def compare_held_out(datasets, methods=("umbmark", "least_squares")):
+    """:func:`held_out_errors` of each method on each dataset, as a :class:`HeldOutComparison`."""
+    return HeldOutComparison({m: {d.name: held_out_errors(d, m)[1] for d in datasets} for m in methods})

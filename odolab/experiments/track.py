@@ -28,6 +28,8 @@ from odolab.world import World
 
 SPACING = 6.0
 """Distance (m) between the start points of cars that share a world."""
+DT = 0.01
+"""Physics time step (s) of the cars' worlds: one step per 10 ms control cycle."""
 METHODS = ("uncalibrated", "small_angle", "paper", "exact", "least_squares")
 
 
@@ -85,8 +87,8 @@ def fit_circle(xy):
     return fit.x[:2], abs(fit.x[2])
 
 
-def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-0.8, -0.4, 0.4, 0.8),
-                         speed=0.8, noise="default", seed=0):
+def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-1.0, -0.5, 0.5, 1.0),
+                         speed=1.0, noise="default", seed=0):
     """Fig. 7: drive constant-command circles and fit the command → angle map.
 
     ``steering`` is the true servo; the result's ``belief`` is what the car's
@@ -94,13 +96,13 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
     """
     noise = _noise(noise)
     check_range("speed", speed, 0.05, 3.0, unit="m/s")
-    world = World(dt=0.005, roughness=noise.roughness, seed=seed)
+    world = World(dt=DT, roughness=noise.roughness, seed=seed)
     cars = [CarLikeRobot(world, nominal, true, steering, position=(0.0, SPACING * i))
             for i in range(len(commands))]
     # A reference map whose inverse returns each command for the curvature we program.
     reference = Steering()
     curvatures = np.tan(reference.angle(np.asarray(commands))) / nominal.wheelbase
-    programs = [(tracks.Segment("straight", 3 * np.pi / abs(k), speed, k), tracks.SETTLE)
+    programs = [(tracks.Segment("straight", np.pi / abs(k), speed, k), tracks.SETTLE)
                 for k in curvatures]
     logs = tracks.drive_cars(cars, programs, steering_belief=reference,
                              increments_per_rev=INCREMENTS_PER_REV_CAR,
@@ -147,7 +149,7 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     check_range("speed", speed, 0.05, 5.0, unit="m/s")
     noise = _noise(noise)
     belief = steering if belief is None else belief
-    world = World(dt=0.005, roughness=noise.roughness, seed=seed)
+    world = World(dt=DT, roughness=noise.roughness, seed=seed)
     rng = world.rng
     directions = ["cw"] * runs + ["ccw"] * runs
     cars, starts = [], []

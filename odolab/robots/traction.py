@@ -20,12 +20,21 @@ Each step, before pymunk integrates, the solver finds for every wheel
   ground speed of the contact point, and the sideways speed of the contact,
   with the pair bounded by the friction circle √(P_l² + P_t²) ≤ μ·N·dt.
 
-This is Coulomb friction at velocity level, solved by projected Gauss–Seidel
-iterations (as Chipmunk solves its own contacts), vectorised over all wheels
-with numpy.  When the floor can hold it, the wheels roll without slipping; when
-the motors ask for more than μ·N (hard acceleration, a slippery patch, a fast
-curve), the impulse saturates and the wheel spins or skids: slip emerges from
-the contact model, it is never prescribed.
+This is Coulomb friction at velocity level, solved by projected Jacobi
+iterations with *mass splitting* (Tonge, Benevolenski & Voroshilov, "Mass
+splitting for jitter-free parallel rigid body simulation", SIGGRAPH 2012): a
+body with n wheels is shared among them, each wheel's row sees a body n times
+lighter, and the rows' impulses are summed.  Warm started from the previous
+step, this converges to the same impulses as Chipmunk's own Gauss–Seidel
+sweeps, and all wheels of a world are solved at once, vectorised with numpy
+(one sweep of every wheel costs what one Gauss–Seidel slot did).  When the
+floor can hold it, the wheels roll without slipping; when the motors ask for
+more than μ·N (hard acceleration, a slippery patch, a fast curve), the impulse
+saturates and the wheel spins or skids: slip emerges from the contact model,
+it is never prescribed.
+
+Seen from above, 2D vectors are complex numbers here where that is shorter:
+a body's rotation is e^{iθ}, a contact offset r rotates as e^{iθ}·r.
 
 Bodies are read and written with :mod:`pymunk.batch`, one call each per step.
 """
@@ -43,7 +52,7 @@ _F = pb.BodyFields
 _READ = _F.POSITION | _F.ANGLE | _F.VELOCITY | _F.ANGULAR_VELOCITY
 _WRITE = _F.VELOCITY | _F.ANGULAR_VELOCITY
 _ITERATIONS = 1
-"""Gauss–Seidel sweeps per step; with warm starting, enough for one rigid chassis."""
+"""Jacobi sweeps per step; with warm starting, enough for one rigid chassis."""
 MAX_LAG = 0.02
 """Largest lag (rad at the wheel) of a position-tracking motor before it loses steps."""
 
@@ -66,7 +75,8 @@ class Traction:
         self.omega = np.zeros(0)
         self.phi = np.zeros(0)
         self.phi_ref = np.zeros(0)
-        self._warm = np.zeros((0, 3))
+        self._warm_contact = np.zeros((0, 2))    # last step's (rolling, sideways) impulses (N·s)
+        self._warm_motor = np.zeros(0)
         self._dirty = False
         self._read_buf = pb.Buffer()
         self._write_buf = pb.Buffer()
@@ -114,7 +124,8 @@ class Traction:
         self.omega = np.append(self.omega, 0.0)
         self.phi = np.append(self.phi, 0.0)
         self.phi_ref = np.append(self.phi_ref, 0.0)
-        self._warm = np.vstack([self._warm, np.zeros((1, 3))])
+        self._warm_contact = np.vstack([self._warm_contact, np.zeros((1, 2))])
+        self._warm_motor = np.append(self._warm_motor, 0.0)
         self._dirty = True
         return len(self._wheel_bodies) - 1
 
@@ -130,23 +141,14 @@ class Traction:
         self._body = np.array([order[b.id] for b in self._wheel_bodies], dtype=np.intp)
         self._axis_body = np.array([order[b.id] for b in self._axis_bodies], dtype=np.intp)
         self._steered = np.flatnonzero(self._axis_body != self._body)
+        self._anchor_c = np.array([complex(*a) for a in self._fields["anchor"]])
+        self._axis_c = np.array([complex(*a) for a in self._fields["axis"]])
         for name, values in self._fields.items():
             setattr(self, "_" + name, np.array(values, dtype=float))
-        # Gauss–Seidel slots: within a slot no body appears twice.
-        slot = np.zeros(len(self._body), dtype=int)
-        seen = {}
-        for i, b in enumerate(self._body):
-            slot[i] = seen.get(b, 0)
-            seen[b] = slot[i] + 1
-        slots = [np.flatnonzero(slot == s) for s in range(slot.max(initial=-1) + 1)]
-        # The solver works in slot-major order, so each slot is a contiguous slice.
-        self._perm = np.concatenate(slots) if slots else np.zeros(0, dtype=np.intp)
-        edges = np.cumsum([0] + [len(ix) for ix in slots])
-        self._slices = [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
         self._inv_mass_3 = np.column_stack([self._inv_mass, self._inv_mass, self._inv_moment])
+        self._share = np.bincount(self._body, minlength=self._n_bodies)[self._body].astype(float)
         self._r2_inv_spin = self._radius * (self._radius * self._inv_spin)
-        self._static = _StaticRows(self, self._perm)
-        self._write = np.zeros((self._n_bodies, 3))
+        self._static = _StaticRows(self)
         self._dirty = False
 
     def _read(self):
@@ -161,34 +163,16 @@ class Traction:
         if self._dirty:
             self._build()
         rec = self._read()                       # columns: angle, x, y, vx, vy, w
-        b = self._body
-        rx, ry, fx, fy = self._geometry(rec)
-        # Jacobians: rolling (long) and sideways (lat) speed of each contact is
-        # J · (vx, vy, w) of its body.  The lateral direction is (-fy, fx).
-        j_long = np.column_stack([fx, fy, rx * fy - ry * fx])
-        j_lat = np.column_stack([-fy, fx, rx * fx + ry * fy])
-        inv_m = self._inv_mass_3[b]
-        k_long = (j_long * j_long * inv_m).sum(1) + self._r2_inv_spin
-        k_lat = (j_lat * j_lat * inv_m).sum(1)
-        load = self._load
-        world = self.world
-        if world.roughness > 0.0:
-            load = load * np.maximum(1.0 + world.roughness * world.rng.standard_normal(len(b)), 0.0)
-        contact = np.column_stack([rec[b, 1] + rx, rec[b, 2] + ry])
-        limit = world.friction_at(contact) * load * dt
+        rows = _Rows(self._static, self, rec, dt)
         u = rec[:, 3:6].copy()
-        rows = _Rows(self._static, self, self._perm, j_long, j_lat, inv_m, k_long, k_lat, limit, dt)
-        for sl in self._slices:
-            rows.warm_start(u, sl)
+        rows.warm_start(u)
         for _ in range(_ITERATIONS):
-            for sl in self._slices:
-                rows.solve(u, sl)
-        self._carry_steered_wheels(u, rx, ry)
-        self.omega[self._perm] = rows.omega
-        self._warm[self._perm] = np.column_stack([rows.p_motor, rows.p_long, rows.p_lat])
-        self._write[:] = u
-        self._write_buf.set_float_buf(self._write.ravel())
-        pb.set_space_bodies(world.space, _WRITE, self._write_buf)
+            rows.solve(u)
+        self._carry_steered_wheels(u, rows.offset)
+        self.omega[:] = rows.omega
+        self._warm_contact, self._warm_motor = rows.p, rows.p_motor
+        self._write_buf.set_float_buf(u.ravel())
+        pb.set_space_bodies(self.world.space, _WRITE, self._write_buf)
 
     def body_states(self):
         """States of every body as an array (n_bodies, 6): angle, x, y, vx, vy, ω."""
@@ -208,27 +192,18 @@ class Traction:
         self.phi_ref = self.phi + np.clip(self.phi_ref + self.omega_ref * dt - self.phi,
                                           -MAX_LAG, MAX_LAG)
 
-    def _carry_steered_wheels(self, u, rx, ry):
+    def _carry_steered_wheels(self, u, offset):
         """Give each steered wheel's body the velocity of its kingpin on the chassis.
 
         The tyre force acts on the chassis; without this the wheel bodies would
         keep their old velocity and their joints would drag the chassis back.
+        ``offset`` are the contacts' world-frame offsets from their bodies (complex, m).
         """
         steered = self._steered
         if steered.size:
-            b = self._body[steered]
-            u[self._axis_body[steered], 0] = u[b, 0] - u[b, 2] * ry[steered]
-            u[self._axis_body[steered], 1] = u[b, 1] + u[b, 2] * rx[steered]
-
-    def _geometry(self, rec):
-        """World-frame contact offsets (rx, ry) and rolling directions (fx, fy)."""
-        ang = rec[self._body, 0]
-        c, s = np.cos(ang), np.sin(ang)
-        ax, ay = self._anchor[:, 0], self._anchor[:, 1]
-        steer = rec[self._axis_body, 0]
-        cu, su = np.cos(steer), np.sin(steer)
-        ux, uy = self._axis[:, 0], self._axis[:, 1]
-        return c * ax - s * ay, s * ax + c * ay, cu * ux - su * uy, su * ux + cu * uy
+            chassis = u[self._body[steered]]
+            kingpin = chassis[:, 0] + 1j * (chassis[:, 1] + chassis[:, 2] * offset[steered])
+            u[self._axis_body[steered], :2] = kingpin.view(float).reshape(-1, 2)
 
 
 def batch_order(space):
@@ -254,85 +229,93 @@ def static_loads(mass, points, g=GRAVITY):
     return loads
 
 class _StaticRows:
-    """Per-wheel constants in the solver's slot-major order, gathered once per build."""
+    """Per-wheel constants of the solver, gathered once per build."""
 
-    def __init__(self, traction, perm):
+    def __init__(self, traction):
         t = traction
-        self.body = t._body[perm]
-        self.inv_spin = t._inv_spin[perm]
+        self.body, self.axis_body = t._body, t._axis_body
+        self.anchor, self.axis = t._anchor_c, t._axis_c          # body frames, as complex numbers
+        self.load = t._load
+        self.inv_m = t._inv_mass_3[t._body]
+        self.split_inv_m = self.inv_m * t._share[:, None]     # the wheel's share of its body
+        self.inv_spin = t._inv_spin
         self.spin = 1.0 / self.inv_spin
-        self.radius = t._radius[perm]
+        self.radius = t._radius
         self.r_inv_spin = self.radius * self.inv_spin
-        self.r2_inv_spin = t._r2_inv_spin[perm]
-        self.tau_max = t._tau_max[perm]
-        self.position_gain = t._position_gain[perm]
+        self.r2_inv_spin = t._r2_inv_spin
+        self.tau_max = t._tau_max
+        self.position_gain = t._position_gain
 
 
 class _Rows:
-    """The motor and contact rows of one step, in slot-major order.
+    """The motor and contact rows of one step, for every wheel of the world.
 
-    :meth:`warm_start` and :meth:`solve` work on one slot (a slice), within
-    which no body appears twice: projected Gauss–Seidel over the slots.
+    Each wheel has a motor row (impulse ``p_motor`` on its spin) and a contact
+    with two rows, rolling and sideways (impulses ``p`` (n, 2)); ``jac`` (n, 2, 3)
+    maps its body's velocity (vx, vy, ω) to the contact's rolling and sideways speed.
     """
 
-    def __init__(self, static, traction, perm, j_long, j_lat, inv_m, k_long, k_lat, limit, dt):
+    def __init__(self, static, traction, rec, dt):
         c = static
-        self.body, self.inv_m = c.body, inv_m[perm]
-        self.j_long, self.j_lat = j_long[perm], j_lat[perm]
-        k_long = k_long[perm]
-        self.inv_k_long, self.inv_k_lat = 1.0 / k_long, 1.0 / k_lat[perm]
-        self.inv_a = 1.0 / (k_long - c.r2_inv_spin)                    # chassis side only
-        self.limit = limit[perm]
+        world = traction.world
+        self.body, self.inv_m, self.radius = c.body, c.inv_m, c.radius
+        self.spin, self.inv_spin, self.r_inv_spin = c.spin, c.inv_spin, c.r_inv_spin
+        turn = np.exp(1j * rec[:, 0])                          # every body's rotation
+        self.offset = turn[c.body] * c.anchor                 # contact − body position (m)
+        rolling = turn[c.axis_body] * c.axis                  # rolling direction (unit)
+        moment = np.conj(self.offset) * rolling
+        jac = np.empty((len(c.body), 2, 3))
+        jac[:, 0, 0], jac[:, 0, 1], jac[:, 0, 2] = rolling.real, rolling.imag, moment.imag
+        jac[:, 1, 0], jac[:, 1, 1], jac[:, 1, 2] = -rolling.imag, rolling.real, moment.real
+        self.jac = jac
+        k = (jac * jac * c.split_inv_m[:, None, :]).sum(2)     # chassis side of each row
+        self.inv_k_held = 1.0 / k                              # wheel held by its motor
+        k[:, 0] += c.r2_inv_spin
+        self.inv_k_free = 1.0 / k                              # wheel turning freely
+        load = c.load
+        if world.roughness > 0.0:
+            load = load * np.maximum(1.0 + world.roughness * world.rng.standard_normal(len(load)), 0.0)
+        mu = world.mu
+        if world.patches:
+            contact = (rec[:, 1] + 1j * rec[:, 2])[c.body] + self.offset
+            mu = world.friction_at(contact.view(float).reshape(-1, 2))
+        self.limit = mu * load * dt
         self.motor_limit = c.tau_max * dt
-        self.spin, self.inv_spin, self.radius, self.r_inv_spin = c.spin, c.inv_spin, c.radius, c.r_inv_spin
-        lag = traction.phi_ref[perm] - traction.phi[perm]
-        self.omega_ref = traction.omega_ref[perm] + c.position_gain * lag
-        self.omega = traction.omega[perm] + traction.torque[perm] * dt * self.inv_spin
+        self.omega_ref = traction.omega_ref + c.position_gain * (traction.phi_ref - traction.phi)
+        self.omega = traction.omega + traction.torque * dt * self.inv_spin
+        self.rim = np.zeros((len(c.body), 2))                  # target (rolling, sideways) speed
         # warm start: begin from last step's impulses, within this step's limits
-        pm, pl, pt = traction._warm[perm].T
-        self.p_motor = np.minimum(np.maximum(pm, -self.motor_limit), self.motor_limit)
-        scale = np.minimum(1.0, self.limit / np.maximum(np.hypot(pl, pt), 1e-300))
-        self.p_long, self.p_lat = pl * scale, pt * scale
+        self.p_motor = np.minimum(np.maximum(traction._warm_motor, -self.motor_limit), self.motor_limit)
+        self.p = _friction_circle(traction._warm_contact, self.limit)
 
-    def warm_start(self, u, sl):
-        """Apply slot ``sl``'s warm-start impulses to the body velocities ``u`` and spin rates."""
-        self.omega[sl] += (self.p_motor[sl] - self.p_long[sl] * self.radius[sl]) * self.inv_spin[sl]
-        u[self.body[sl]] += (self.j_long[sl] * self.p_long[sl, None]
-                             + self.j_lat[sl] * self.p_lat[sl, None]) * self.inv_m[sl]
+    def warm_start(self, u):
+        """Apply the warm-start impulses to the body velocities ``u`` and the spin rates."""
+        self.omega += (self.p_motor - self.p[:, 0] * self.radius) * self.inv_spin
+        np.add.at(u, self.body, (self.p[:, None, :] @ self.jac)[:, 0, :] * self.inv_m)
 
-    def solve(self, u, sl):
-        """One projected Gauss–Seidel sweep over slot ``sl``'s rows; updates ``u`` in place.
+    def solve(self, u):
+        """One projected Jacobi sweep over every row; updates ``u`` in place.
 
-        Each wheel's motor and longitudinal contact form a stiff chain (a light
+        Each wheel's motor and rolling contact form a stiff chain (a light
         wheel between a heavy chassis and a stiff motor), so they are solved as
         one block: first assuming the motor holds the wheel at its reference
         rate, then, where that would need more than the torque limit, with the
         motor's torque clamped and the wheel turning freely.
         """
-        body, radius, omega = self.body[sl], self.radius[sl], self.omega[sl]
-        p_long, p_lat, p_motor = self.p_long[sl], self.p_lat[sl], self.p_motor[sl]
-        j_long, j_lat, limit = self.j_long[sl], self.j_lat[sl], self.limit[sl]
-        ub = u[body]
-        slip = (j_long * ub).sum(1) - omega * radius
-        skid = (j_lat * ub).sum(1)
-        lead = self.omega_ref[sl] - omega
-        pt_trial = p_lat - skid * self.inv_k_lat[sl]
-        pl, pt = _friction_circle(p_long + (radius * lead - slip) * self.inv_a[sl], pt_trial, limit)
-        pm = p_motor + self.spin[sl] * lead + radius * (pl - p_long)
-        motor_limit = self.motor_limit[sl]
-        pm_clamped = np.minimum(np.maximum(pm, -motor_limit), motor_limit)
-        free_slip = slip - (pm_clamped - p_motor) * self.r_inv_spin[sl]
-        pl_free, pt_free = _friction_circle(p_long - free_slip * self.inv_k_long[sl], pt_trial, limit)
-        saturated = pm_clamped != pm
-        pl = np.where(saturated, pl_free, pl)
-        pt = np.where(saturated, pt_free, pt)
-        dl = pl - p_long
-        u[body] = ub + (j_long * dl[:, None] + j_lat * (pt - p_lat)[:, None]) * self.inv_m[sl]
-        self.omega[sl] = omega + (pm_clamped - p_motor) * self.inv_spin[sl] - dl * self.r_inv_spin[sl]
-        self.p_long[sl], self.p_lat[sl], self.p_motor[sl] = pl, pt, pm_clamped
+        speed = (self.jac @ u[self.body][:, :, None])[:, :, 0]   # contact speeds: rolling, sideways
+        self.rim[:, 0] = self.radius * self.omega_ref
+        held = _friction_circle(self.p - (speed - self.rim) * self.inv_k_held, self.limit)
+        pm = self.p_motor + self.spin * (self.omega_ref - self.omega) + self.radius * (held[:, 0] - self.p[:, 0])
+        pm_clamped = np.minimum(np.maximum(pm, -self.motor_limit), self.motor_limit)
+        self.rim[:, 0] = self.radius * (self.omega + (pm_clamped - self.p_motor) * self.inv_spin)
+        free = _friction_circle(self.p - (speed - self.rim) * self.inv_k_free, self.limit)
+        p = np.where((pm_clamped != pm)[:, None], free, held)
+        dp = p - self.p
+        np.add.at(u, self.body, (dp[:, None, :] @ self.jac)[:, 0, :] * self.inv_m)
+        self.omega = self.omega + (pm_clamped - self.p_motor) * self.inv_spin - dp[:, 0] * self.r_inv_spin
+        self.p, self.p_motor = p, pm_clamped
 
 
-def _friction_circle(pl, pt, limit):
-    """Scale accumulated contact impulses back onto the friction circle μ·N·dt."""
-    scale = np.minimum(1.0, limit / np.maximum(np.hypot(pl, pt), 1e-300))
-    return pl * scale, pt * scale
+def _friction_circle(p, limit):
+    """Scale accumulated contact impulses (n, 2) back onto the friction circle μ·N·dt."""
+    return p * (limit / np.maximum(np.hypot(p[:, 0], p[:, 1]), limit + 1e-300))[:, None]
