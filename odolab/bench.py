@@ -21,10 +21,20 @@ from odolab.robots.diffdrive import DiffDriveRobot
 from odolab.robots.quadruped import Quadruped
 from odolab.world import World
 
+REPEAT = 3
+"""The fast figures are the best of this many runs (timeit's convention: the least disturbed
+run of a shared machine); the slow ones are timed once."""
+
+
 def _timed(fn, *args, **kwargs):
     start = time.perf_counter()
     out = fn(*args, **kwargs)
     return out, time.perf_counter() - start
+
+
+def _best(fn, *args, **kwargs):
+    """Seconds of the fastest of :data:`REPEAT` calls."""
+    return min(_timed(fn, *args, **kwargs)[1] for _ in range(REPEAT))
 
 def _bare_pymunk(world, steps):
     """Seconds for ``steps`` calls of ``space.step`` alone: no contacts, no computer."""
@@ -90,13 +100,15 @@ def _widget_interaction():
         with contextlib.redirect_stdout(io.StringIO()):   # the app prints its table into its output
             app = TrackApp(runs=1)
             app.run()                                  # the first run fits the steering servo once
-            plt.close("all")
-            app.errors["tread"].value = 1.0
-            _, seconds = _timed(_run_and_render, app)
+            seconds = []
+            for i in range(REPEAT):                     # a different tread error each time
+                plt.close("all")
+                app.errors["tread"].value = 1.0 + 0.5 * i
+                seconds.append(_timed(_run_and_render, app)[1])
         plt.close("all")
     finally:
         plt.switch_backend(backend)
-    return seconds
+    return min(seconds)
 
 
 def _notebooks():
@@ -119,10 +131,10 @@ def run(runs=30, generations=60, notebooks=True):
     ``notebooks`` also times every notebook (a few minutes).
     """
     paper_case = DiffDriveErrors(0.01, 0.01, -0.0084).apply(DiffDriveGeometry())
-    _, line_spin_s = _timed(line_spin_protocol, paper_case)
-    _, line_spin_kinematic_s = _timed(line_spin_protocol, paper_case, model="kinematic")
-    _, track_s = _timed(track_protocol, runs=runs)
-    _, track_kinematic_s = _timed(track_protocol, runs=runs, model="kinematic")
+    line_spin_s = _best(line_spin_protocol, paper_case)
+    line_spin_kinematic_s = _best(line_spin_protocol, paper_case, model="kinematic")
+    track_s = _best(track_protocol, runs=runs)
+    track_kinematic_s = _best(track_protocol, runs=runs, model="kinematic")
     car_rate, car_bare, laps_s = _car_steps(runs)
     dd_rate, dd_bare = _diffdrive_steps()
     q_rate, q_bare = _quadruped_steps()

@@ -92,6 +92,22 @@ def integrate(delta_right, delta_left, wheel_base, method="midpoint", start=(0.0
     return np.column_stack([x, y, theta])
 
 
+def final_pose(delta_right, delta_left, wheel_base, method="midpoint", start=(0.0, 0.0, 0.0)):
+    """The last pose of :func:`integrate` (..., 3), for many runs (..., n) at once.
+
+    ``start`` broadcasts as (..., 3); cycles with zero displacement (a shorter
+    run padded to the longest) change nothing.
+    """
+    _check_method(method)
+    dx, dth = increments(delta_right, delta_left, np.asarray(wheel_base, dtype=float)[..., None])
+    start = np.asarray(start, dtype=float)
+    dist, offset = _travel(dx, dth, method)
+    heading = start[..., 2:3] + np.cumsum(dth, axis=-1) - dth + offset
+    return np.stack([start[..., 0] + (dist * np.cos(heading)).sum(axis=-1),
+                     start[..., 1] + (dist * np.sin(heading)).sum(axis=-1),
+                     start[..., 2] + dth.sum(axis=-1)], axis=-1)
+
+
 def from_counts(counts, scale_factors, wheel_base, method="midpoint", every=1):
     """Dead-reckon from logged encoder counts (n, 2) (right, left); return poses (m, rad).
 

@@ -175,7 +175,7 @@ class _Computer:
 
     def true_pose(self):
         """True axle-midpoint poses of all robots (K, 3)."""
-        rec = self.traction.body_states()[self.rows]
+        rec = self.traction.body_states(self.rows)
         ang, a = rec[:, 0], self.axle
         return np.column_stack([rec[:, 1] + a * np.cos(ang), rec[:, 2] + a * np.sin(ang), ang])
 
@@ -331,9 +331,9 @@ class _CarComputer:
 
     def sense(self):
         """True rear-axle poses (K, 3) and gyro samples (K,)."""
-        rec = self.traction.body_states()[self.rows]
+        rec = self.traction.body_states(self.rows)
         ang = rec[:, 0]
-        pose = np.column_stack([rec[:, 1] - self.rear * np.cos(ang), rec[:, 2] - self.rear * np.sin(ang), ang])
+        pose = np.stack([rec[:, 1] - self.rear * np.cos(ang), rec[:, 2] - self.rear * np.sin(ang), ang], axis=1)
         return pose, self.gyro.read(rec[:, 5])
 
 

@@ -76,6 +76,8 @@ class World:
         for patch in self.patches:
             if not isinstance(patch, FloorPatch):
                 raise ValueError(f"patches must hold FloorPatch objects, got {patch!r}")
+        self._patch_box = np.array([[p.x_min, p.y_min, p.x_max, p.y_max] for p in self.patches]).reshape(-1, 4)
+        self._patch_mu = np.array([p.mu for p in self.patches])
         self.roughness = float(roughness)
         self.rng = np.random.default_rng(seed)
         self.space = pymunk.Space()
@@ -89,14 +91,13 @@ class World:
     def friction_at(self, xy):
         """Friction coefficient μ of the floor at points ``xy`` (array (n, 2), m)."""
         xy = np.asarray(xy, dtype=float)
-        mu = np.full(xy.shape[0], self.mu)
-        for p in self.patches:
-            inside = (
-                (xy[:, 0] >= p.x_min) & (xy[:, 0] <= p.x_max)
-                & (xy[:, 1] >= p.y_min) & (xy[:, 1] <= p.y_max)
-            )
-            mu[inside] = p.mu
-        return mu
+        if not self.patches:
+            return np.full(xy.shape[0], self.mu)
+        x, y = xy[:, :1], xy[:, 1:]
+        x_min, y_min, x_max, y_max = self._patch_box.T
+        inside = (x >= x_min) & (x <= x_max) & (y >= y_min) & (y <= y_max)        # (n, patches)
+        last = (inside * np.arange(1, len(self.patches) + 1)).max(axis=1) - 1        # the last one wins
+        return np.where(last >= 0, self._patch_mu[last], self.mu)
 
     def step(self, n=1):
         """Advance the world by ``n`` fixed steps of :attr:`dt` seconds."""

@@ -34,6 +34,21 @@ def test_integrate_equals_repeated_steps(deltas, method):
 
 
 @settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(odometry.METHODS))
+def test_final_pose_of_many_padded_runs_is_each_runs_last_integrated_pose(seed, method):
+    rng = np.random.default_rng(seed)
+    lengths = rng.integers(1, 40, size=4)
+    runs = [rng.uniform(-0.01, 0.01, (n, 2)) for n in lengths]
+    starts = rng.uniform(-1.0, 1.0, (4, 3))
+    padded = np.zeros((4, lengths.max(), 2))
+    for i, r in enumerate(runs):
+        padded[i, :len(r)] = r
+    final = odometry.final_pose(padded[..., 0], padded[..., 1], 0.3, method, starts)
+    for r, s, f in zip(runs, starts, final):
+        assert np.allclose(f, odometry.integrate(r[:, 0], r[:, 1], 0.3, method, start=tuple(s))[-1], atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
 @given(st.floats(0.05, 2.0), st.floats(-3.0, 3.0), st.integers(5, 200))
 def test_arc_rule_is_exact_on_a_circle_for_any_step_count(speed, yaw_rate, n):
     """Constant wheel speeds trace a circle; the arc rule lands on it exactly."""

@@ -167,9 +167,23 @@ def reintegrate(counts, starts, geometry, increments_per_rev, method="midpoint")
     """Final poses (n, 3) of runs re-integrated with ``geometry`` from their logged counts.
 
     ``counts`` is a list of (m_i, 2) count logs, ``starts`` their start poses (n, 3).
+    All runs are integrated at once.
     """
-    return np.array([odometry_path(c, s, geometry, increments_per_rev, method)[-1]
-                     for c, s in zip(counts, starts)])
+    return _final_poses(count_steps(counts), starts, geometry, increments_per_rev, method)
+
+
+def _final_poses(steps, starts, geometry, increments_per_rev, method="midpoint"):
+    delta = steps * _sf(geometry, increments_per_rev)
+    return odometry.final_pose(delta[..., 0], delta[..., 1], geometry.tread, method, np.asarray(starts, float))
+
+
+def count_steps(counts):
+    """Per-cycle count increments (n, m − 1, 2) of count logs (m_i, 2), a shorter run padded with zeros."""
+    longest = max(len(c) for c in counts)
+    steps = np.zeros((len(counts), longest - 1, 2))
+    for i, c in enumerate(counts):
+        steps[i, :len(c) - 1] = np.diff(np.asarray(c, dtype=float), axis=0)
+    return steps
 
 
 def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(),
@@ -183,9 +197,10 @@ def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(
     from the truth can end in a wrong minimum — start from :func:`exact`.
     """
     starts, ends = np.asarray(starts, float), np.asarray(ends, float)
+    steps = count_steps(counts)
 
     def residuals(p):
-        final = reintegrate(counts, starts, corrected_geometry(nominal, *p), increments_per_rev)
+        final = _final_poses(steps, starts, corrected_geometry(nominal, *p), increments_per_rev)
         dth = (final[:, 2] - ends[:, 2] + np.pi) % (2 * np.pi) - np.pi
         return np.concatenate([(final[:, :2] - ends[:, :2]).ravel() / sigma_xy, dth / sigma_theta])
 

@@ -220,7 +220,7 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
         record["angles"][k] = sensors.read(solver.q)
         record["engine"][k] = solver.engine.speed
         record["command"][k] = solver.engine.command
-        state = world.traction.body_states()[rows]          # one batch read: angle, x, y, ...
+        state = world.traction.body_states(rows)          # one batch read: angle, x, y, ...
         record["pose"][k] = state[:, [1, 2, 0]]
         world.step(substeps)
     camera = Camera(world.rng, setup.camera_xy, setup.camera_theta)

@@ -92,7 +92,8 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
     """Fig. 7: drive constant-command circles and fit the command → angle map.
 
     ``steering`` is the true servo; the result's ``belief`` is what the car's
-    computer will use.  Each circle is recorded by the pose sensor and fitted.
+    computer will use.  Each car drives half a circle per command; the pose
+    sensor records it and a circle is fitted to its steady part.
     """
     noise = _noise(noise)
     check_range("speed", speed, 0.05, 3.0, unit="m/s")
@@ -102,8 +103,7 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
     # A reference map whose inverse returns each command for the curvature we program.
     reference = Steering()
     curvatures = np.tan(reference.angle(np.asarray(commands))) / nominal.wheelbase
-    programs = [(tracks.Segment("straight", np.pi / abs(k), speed, k), tracks.SETTLE)
-                for k in curvatures]
+    programs = [(tracks.Segment("straight", np.pi / abs(k), speed, k),) for k in curvatures]   # half a circle
     logs = tracks.drive_cars(cars, programs, steering_belief=reference,
                              increments_per_rev=INCREMENTS_PER_REV_CAR,
                              gyro=Gyro(world.rng, noise.gyro_bias, noise.gyro_noise))

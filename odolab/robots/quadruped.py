@@ -17,8 +17,9 @@ robot's state; the leg's mass is neglected next to the trunk's.  Each step:
    lag their command, which the joint sensors see).
 
 So slip on a slippery carpet and load-dependent servo tracking both come out
-of the contact model; neither is scripted.  The solver is projected
-Gauss–Seidel over the paws, vectorised over every quadruped of the world.
+of the contact model; neither is scripted.  The solver is projected Jacobi
+with mass splitting over the paws (as :mod:`odolab.robots.traction` solves
+wheels), vectorised over every paw of every quadruped of the world.
 """
 from __future__ import annotations
 
@@ -186,7 +187,7 @@ class LegSolver:
         rec = np.frombuffer(self._read_buf.float_buf(), dtype=np.float64).reshape(-1, 6).copy()
         q_dot = np.clip(self._gain * (self.engine.step(dt) - self.q), -self._rate, self._rate)
         paws = forward_kinematics(self._rows, self.q)
-        jac = self._jacobian()
+        jac = self._jacobian(paws)
         u_cmd = np.einsum("rlij,rlj->rli", jac, q_dot)                  # body frame, m/s
         self.contact = self._contacts(paws)
         body = rec[self._body]
@@ -205,15 +206,14 @@ class LegSolver:
         """Move the joints by one step of their rates."""
         self.q = self.q + self.q_dot * dt
 
-    def _jacobian(self):
-        """d(paw x, y)/d(joint angles) of every leg, (R, 4, 2, 3), by central differences."""
+    def _jacobian(self, paws):
+        """d(paw x, y)/d(joint angles) of every leg, (R, 4, 2, 3), by forward differences
+        from the paws (R, 4, 3) at the current angles."""
         cols = []
         for j in range(3):
             step = np.zeros(3)
             step[j] = _EPS
-            plus = forward_kinematics(self._rows, self.q + step)[..., :2]
-            minus = forward_kinematics(self._rows, self.q - step)[..., :2]
-            cols.append((plus - minus) / (2 * _EPS))
+            cols.append((forward_kinematics(self._rows, self.q + step)[..., :2] - paws[..., :2]) / _EPS)
         return np.stack(cols, axis=-1)
 
     def _contacts(self, paws):
@@ -224,7 +224,8 @@ class LegSolver:
         return paws[..., 2] <= z_support + self._tolerance
 
     def _solve(self, body, r, u_world, dt):
-        """Projected Gauss–Seidel over the paws on the floor; returns trunk velocities and yield flags."""
+        """Projected Jacobi over the paws on the floor, each paw seeing its share of the trunk
+        (mass splitting); returns trunk velocities and yield flags."""
         world = self.world
         n_contact = self.contact.sum(axis=1, keepdims=True)
         load = np.where(self.contact, self._weight[:, None] / n_contact, 0.0)
@@ -234,23 +235,21 @@ class LegSolver:
         mu = world.friction_at(xy.reshape(-1, 2)).reshape(load.shape)
         friction = mu * load
         limit = np.minimum(friction, self._force) * dt * self.contact
-        im, ii = self._inv_mass[:, None], self._inv_moment[:, None]
+        im, ii = self._inv_mass[:, None] * n_contact, self._inv_moment[:, None] * n_contact
         kxx = im + ii * r[..., 1] ** 2
         kyy = im + ii * r[..., 0] ** 2
         kxy = -ii * r[..., 0] * r[..., 1]
         det = kxx * kyy - kxy * kxy
         vel, om = body[:, 3:5].copy(), body[:, 5].copy()
         impulse = _clip_circle(self._warm * self.contact[..., None], limit)
-        for leg in range(4):
-            vel, om = _push(vel, om, r[:, leg], impulse[:, leg], self._inv_mass, self._inv_moment)
+        vel, om = _push(vel, om, r, impulse, self._inv_mass, self._inv_moment)
         for _ in range(_ITERATIONS):
-            for leg in range(4):
-                g = vel + _cross(om, r[:, leg]) + u_world[:, leg]
-                dp = -np.stack([kyy[:, leg] * g[:, 0] - kxy[:, leg] * g[:, 1],
-                                kxx[:, leg] * g[:, 1] - kxy[:, leg] * g[:, 0]], axis=-1) / det[:, leg, None]
-                new = _clip_circle(impulse[:, leg] + dp, limit[:, leg])
-                vel, om = _push(vel, om, r[:, leg], new - impulse[:, leg], self._inv_mass, self._inv_moment)
-                impulse[:, leg] = new
+            g = vel[:, None] + _cross(om, r) + u_world
+            gx, gy = g[..., 0], g[..., 1]
+            dp = -np.stack([kyy * gx - kxy * gy, kxx * gy - kxy * gx], axis=-1) / det[..., None]
+            new = _clip_circle(impulse + dp, limit)
+            vel, om = _push(vel, om, r, new - impulse, self._inv_mass, self._inv_moment)
+            impulse = new
         self._warm = impulse
         saturated = np.hypot(impulse[..., 0], impulse[..., 1]) >= limit * (1 - 1e-9)
         yielded = self.contact & saturated & (self._force < friction)
@@ -271,8 +270,9 @@ def _cross(om, r):
 
 
 def _push(vel, om, r, p, inv_mass, inv_moment):
-    """Apply impulses p (R, 2) at offsets r (R, 2) to trunk velocities."""
-    return vel + p * inv_mass[:, None], om + (r[:, 0] * p[:, 1] - r[:, 1] * p[:, 0]) * inv_moment
+    """Apply the impulses p (R, 4, 2) of every paw at offsets r (R, 4, 2) to trunk velocities."""
+    return (vel + p.sum(axis=1) * inv_mass[:, None],
+            om + (r[..., 0] * p[..., 1] - r[..., 1] * p[..., 0]).sum(axis=1) * inv_moment)
 
 
 def _clip_circle(p, limit):

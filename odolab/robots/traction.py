@@ -174,11 +174,11 @@ class Traction:
         self._write_buf.set_float_buf(u.ravel())
         pb.set_space_bodies(self.world.space, _WRITE, self._write_buf)
 
-    def body_states(self):
-        """States of every body as an array (n_bodies, 6): angle, x, y, vx, vy, ω."""
+    def body_states(self, rows=None):
+        """States of every body — or of the rows ``rows`` — as an array (n, 6): angle, x, y, vx, vy, ω."""
         if self._dirty:
             self._build()
-        return self._read().copy()
+        return self._read().copy() if rows is None else self._read()[rows]
 
     def body_index(self, body):
         """Row of ``body`` in :meth:`body_states`."""
@@ -189,8 +189,8 @@ class Traction:
     def integrate(self, dt):
         """Advance the wheel angles φ and the motors' reference angles by one step."""
         self.phi += self.omega * dt
-        self.phi_ref = self.phi + np.clip(self.phi_ref + self.omega_ref * dt - self.phi,
-                                          -MAX_LAG, MAX_LAG)
+        self.phi_ref = self.phi + np.minimum(np.maximum(self.phi_ref + self.omega_ref * dt - self.phi, -MAX_LAG),
+                                             MAX_LAG)
 
     def _carry_steered_wheels(self, u, offset):
         """Give each steered wheel's body the velocity of its kingpin on the chassis.
@@ -237,7 +237,12 @@ class _StaticRows:
         self.anchor, self.axis = t._anchor_c, t._axis_c          # body frames, as complex numbers
         self.load = t._load
         self.inv_m = t._inv_mass_3[t._body]
-        self.split_inv_m = self.inv_m * t._share[:, None]     # the wheel's share of its body
+        # the wheel's share of its body: inverse mass and inverse moment, n times larger
+        self.split_inv_mass = t._inv_mass[t._body] * t._share
+        self.split_inv_moment = t._inv_moment[t._body] * t._share
+        # wheels grouped by body, to sum their impulses per body (np.add.reduceat)
+        self.by_body = np.argsort(t._body, kind="stable")
+        self.carriers, self.group_starts = np.unique(t._body[self.by_body], return_index=True)
         self.inv_spin = t._inv_spin
         self.spin = 1.0 / self.inv_spin
         self.radius = t._radius
@@ -258,6 +263,7 @@ class _Rows:
     def __init__(self, static, traction, rec, dt):
         c = static
         world = traction.world
+        self.static = c
         self.body, self.inv_m, self.radius = c.body, c.inv_m, c.radius
         self.spin, self.inv_spin, self.r_inv_spin = c.spin, c.inv_spin, c.r_inv_spin
         turn = np.exp(1j * rec[:, 0])                          # every body's rotation
@@ -268,7 +274,8 @@ class _Rows:
         jac[:, 0, 0], jac[:, 0, 1], jac[:, 0, 2] = rolling.real, rolling.imag, moment.imag
         jac[:, 1, 0], jac[:, 1, 1], jac[:, 1, 2] = -rolling.imag, rolling.real, moment.real
         self.jac = jac
-        k = (jac * jac * c.split_inv_m[:, None, :]).sum(2)     # chassis side of each row
+        arm = moment.view(float).reshape(-1, 2)[:, ::-1]      # lever arms of the rolling, sideways rows
+        k = c.split_inv_mass[:, None] + c.split_inv_moment[:, None] * arm * arm   # chassis side of each row
         self.inv_k_held = 1.0 / k                              # wheel held by its motor
         k[:, 0] += c.r2_inv_spin
         self.inv_k_free = 1.0 / k                              # wheel turning freely
@@ -291,7 +298,13 @@ class _Rows:
     def warm_start(self, u):
         """Apply the warm-start impulses to the body velocities ``u`` and the spin rates."""
         self.omega += (self.p_motor - self.p[:, 0] * self.radius) * self.inv_spin
-        np.add.at(u, self.body, (self.p[:, None, :] @ self.jac)[:, 0, :] * self.inv_m)
+        self._push(u, self.p)
+
+    def _push(self, u, impulse):
+        """Add every wheel's contact impulses (n, 2) to its body's velocity in ``u``."""
+        c = self.static
+        du = (impulse[:, None, :] @ self.jac)[:, 0, :] * self.inv_m
+        u[c.carriers] += np.add.reduceat(du[c.by_body], c.group_starts)
 
     def solve(self, u):
         """One projected Jacobi sweep over every row; updates ``u`` in place.
@@ -311,7 +324,7 @@ class _Rows:
         free = _friction_circle(self.p - (speed - self.rim) * self.inv_k_free, self.limit)
         p = np.where((pm_clamped != pm)[:, None], free, held)
         dp = p - self.p
-        np.add.at(u, self.body, (dp[:, None, :] @ self.jac)[:, 0, :] * self.inv_m)
+        self._push(u, dp)
         self.omega = self.omega + (pm_clamped - self.p_motor) * self.inv_spin - dp[:, 0] * self.r_inv_spin
         self.p, self.p_motor = p, pm_clamped
 
