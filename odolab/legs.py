@@ -155,11 +155,14 @@ def paw_coordinates(rows, angles):
     hx, hy, hz, l1, l3, l2, zero = _per_leg(_floats(rows))
     q = _floats(angles)
     cq, sq = np.cos(q), np.sin(q)
-    cz, sz = np.cos(zero)[..., None, :], np.sin(zero)[..., None, :]
-    c = cq * cz - sq * sz                         # cos(A + A_correction), Eq. (1)
-    s = sq * cz + cq * sz
-    x, y, z = _chain(c[..., 0], s[..., 0], c[..., 1], s[..., 1], c[..., 2], s[..., 2], l1, l3, l2)
-    return hx + x, hy + y * _SIDE, hz + z
+    cz, sz = np.cos(zero), np.sin(zero)
+    cos_sin = []
+    for j in range(3):                            # joint by joint, on contiguous (..., 4) arrays
+        c, s = np.ascontiguousarray(cq[..., j]), np.ascontiguousarray(sq[..., j])
+        czj, szj = cz[..., j:j + 1], sz[..., j:j + 1]
+        cos_sin += [c * czj - s * szj, s * czj + c * szj]   # cos, sin of (A + A_correction), Eq. (1)
+    x, y, z = _chain(*cos_sin, l1, l3, l2)
+    return hx + x, hy + y * _SIDE.astype(y.dtype), hz + z
 
 
 def _floats(a):

@@ -146,9 +146,22 @@ def integrate_body(dx, dy, dtheta):
     Returns poses (..., N + 1, 3) starting from (0, 0, 0).
     """
     dx, dy, dtheta = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (dx, dy, dtheta)))
-    heading = np.cumsum(dtheta, axis=-1)
-    mean = heading - dtheta / 2.0
-    c, s = np.cos(mean), np.sin(mean)
-    steps = np.stack([c * dx - s * dy, s * dx + c * dy, dtheta], axis=-1)
+    move_x, move_y, _ = _body_moves(dx, dy, dtheta)
+    steps = np.stack([move_x, move_y, dtheta], axis=-1)
     zero = np.zeros(steps.shape[:-2] + (1, 3))
     return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
+
+
+def body_displacement(dx, dy, dtheta):
+    """The last pose (..., 3) of :func:`integrate_body`, without the path on the way
+    (and in the increments' precision: float32 stays float32, for a search)."""
+    move_x, move_y, heading = _body_moves(dx, dy, dtheta)
+    return np.stack([move_x.sum(axis=-1), move_y.sum(axis=-1), heading[..., -1]], axis=-1)
+
+
+def _body_moves(dx, dy, dtheta):
+    """World-frame moves (..., N) of each cycle along its mean heading, and the headings after it."""
+    heading = np.cumsum(dtheta, axis=-1)
+    mean = heading - dtheta / 2
+    c, s = np.cos(mean), np.sin(mean)
+    return c * dx - s * dy, s * dx + c * dy, heading

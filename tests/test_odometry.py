@@ -69,3 +69,11 @@ def test_unknown_method_is_rejected():
         odometry.constant_motion_error(-1.0, 0.7, 0.01)
     with pytest.raises(ValueError, match="cycle_time"):
         odometry.constant_motion_error(0.3, 0.7, float("nan"))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_body_displacement_is_the_last_pose_of_integrate_body(seed):
+    dx, dy, dth = np.random.default_rng(seed).uniform(-0.02, 0.02, (3, 2, 50))
+    np.testing.assert_allclose(odometry.body_displacement(dx, dy, dth),
+                               odometry.integrate_body(dx, dy, dth)[..., -1, :], atol=1e-12)

@@ -309,3 +309,13 @@ def test_cli_quadruped_json_has_the_documented_keys(capsys):
         assert np.isfinite(out[key]) and out[key] > 0
     case = out["experiment1"][0]
     assert set(case["errors"]["mbo"]) == {"position_mm", "heading_deg", "combined", "rate"}
+
+
+def test_protocol_on_walks_walked_before_gives_the_same_result():
+    walks = qx.protocol_walks(seed=3)
+    reused = qx.quadruped_protocol(seed=3, walks=walks, maxiter=2, popsize=2)
+    fresh = qx.quadruped_protocol(seed=3, maxiter=2, popsize=2)
+    assert reused.training is walks[0] and reused.tests is walks[1]
+    assert reused.mbo_over_direct == fresh.mbo_over_direct
+    with pytest.raises(ValueError, match="walks"):
+        qx.quadruped_protocol(walks=(walks[0],))

@@ -30,7 +30,7 @@ from tqdm.auto import tqdm
 from odolab._validate import check_positive_int
 from odolab.legs import (N_PARAMETERS, NOMINAL_LEGS, PARAMETER_NAMES, LegGeometry, paw_coordinates,
                          support_pair_of)
-from odolab.odometry import integrate_body
+from odolab.odometry import body_displacement, integrate_body
 
 WEIGHTS = np.array([1.0, 1.0, 10.0])
 """Eq. (4)'s weights on (x mm, y mm, θ degrees): a degree counts as 10 mm."""
@@ -116,7 +116,7 @@ def fitness(geometry, walks, measured):
     total = 0.0
     for angles, target in zip(walks, np.asarray(measured, dtype=float)):
         dx, dy, dth, stretch, same = increments(geometry, angles)
-        s = integrate_body(dx, dy, dth)[..., -1, :]
+        s = body_displacement(dx, dy, dth)
         error = (to_paper_units(target) - to_paper_units(s)) * WEIGHTS
         total = total + (error ** 2).sum(-1) + rigidity(stretch, same)
     return total

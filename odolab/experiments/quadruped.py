@@ -329,12 +329,23 @@ def calibrate_direct(training, signal="command"):
                       [log.measured for log in training])
 
 
-def quadruped_protocol(setup=WalkSetup(), seed=0, maxiter=60, popsize=8, progress=False):
-    """Table 1 training, both calibrations, and Tables 2–3 (plus mixed walks) on new walks."""
+def protocol_walks(setup=WalkSetup(), seed=0, progress=False):
+    """The protocol's walks, side by side in one world: Table 1's training walks and the
+    test walks (Tables 2–3 and the mixed motions), as (training, tests)."""
+    logs = walk(TRAINING + EXPERIMENT1 + EXPERIMENT2 + MIXED, setup, seed=seed, progress=progress)
+    return tuple(logs[:len(TRAINING)]), tuple(logs[len(TRAINING):])
+
+
+def quadruped_protocol(setup=WalkSetup(), seed=0, maxiter=60, popsize=8, progress=False, walks=None):
+    """Table 1 training, both calibrations, and Tables 2–3 (plus mixed walks) on new walks.
+
+    ``walks`` reuses the (training, tests) of an earlier :func:`protocol_walks` of the same
+    ``setup`` and ``seed``; ``elapsed_s`` then counts the calibrations and the evaluation only.
+    """
     t0 = time.perf_counter()
-    tests = EXPERIMENT1 + EXPERIMENT2 + MIXED
-    logs = walk(TRAINING + tests, setup, seed=seed, progress=progress)
-    training, test_logs = tuple(logs[:len(TRAINING)]), tuple(logs[len(TRAINING):])
+    if walks is not None and (len(walks) != 2 or not all(walks)):
+        raise ValueError(f"walks must be (training, tests) as protocol_walks returns, got {len(walks)} parts")
+    training, test_logs = protocol_walks(setup, seed, progress) if walks is None else walks
     direct_maps = (calibrate_direct(training), calibrate_direct(training, "engine_speed"))
     fit = fit_mbo(training, seed=seed, maxiter=maxiter, popsize=popsize, progress=progress)
     cases = tuple(evaluate(log, direct_maps, fit.legs) for log in test_logs)
