@@ -165,19 +165,19 @@ class _Computer:
         straight, turn = kind == STRAIGHT, kind == TURN
         decel = np.where(turn, self.decel / (self.base / 2), self.decel)
         creep = np.where(turn, _MIN_SPEED[TURN], _MIN_SPEED[STRAIGHT])
-        speed = np.clip(np.sqrt(2 * decel * np.maximum(remaining, 0.0)), creep, np.maximum(top, creep))
+        speed = np.minimum(np.maximum(np.sqrt(2 * decel * np.maximum(remaining, 0.0)), creep), np.maximum(top, creep))
         v, half = sign * speed, self.base / 2
         right = np.where(turn, v * half, v * (1 + curvature * half))   # Eq. (3), m/s
         left = np.where(turn, -v * half, v * (1 - curvature * half))   # Eq. (4)
         moving = (straight | turn)[:, None]
-        target = np.column_stack([right, left]) * moving / self.radius
+        target = np.stack([right, left], axis=1) * moving / self.radius
         ramp_motors(self.traction, self.wheels, target, self.ramp[:, None])
 
     def true_pose(self):
         """True axle-midpoint poses of all robots (K, 3)."""
         rec = self.traction.body_states(self.rows)
         ang, a = rec[:, 0], self.axle
-        return np.column_stack([rec[:, 1] + a * np.cos(ang), rec[:, 2] + a * np.sin(ang), ang])
+        return np.stack([rec[:, 1] + a * np.cos(ang), rec[:, 2] + a * np.sin(ang), ang], axis=1)
 
 
 def drive(robots, programs, *, increments_per_rev, method="midpoint", progress=False):
