@@ -141,8 +141,6 @@ class Traction:
         self._body = np.array([order[b.id] for b in self._wheel_bodies], dtype=np.intp)
         self._axis_body = np.array([order[b.id] for b in self._axis_bodies], dtype=np.intp)
         self._steered = np.flatnonzero(self._axis_body != self._body)
-        self._anchor_c = np.array([complex(*a) for a in self._fields["anchor"]])
-        self._axis_c = np.array([complex(*a) for a in self._fields["axis"]])
         for name, values in self._fields.items():
             setattr(self, "_" + name, np.array(values, dtype=float))
         self._inv_mass_3 = np.column_stack([self._inv_mass, self._inv_mass, self._inv_moment])
@@ -234,7 +232,7 @@ class _StaticRows:
     def __init__(self, traction):
         t = traction
         self.body, self.axis_body = t._body, t._axis_body
-        self.anchor, self.axis = t._anchor_c, t._axis_c          # body frames, as complex numbers
+        self.anchor, self.axis = (v.reshape(-1, 2) @ np.array([1, 1j]) for v in (t._anchor, t._axis))  # complex
         self.load = t._load
         self.inv_m = t._inv_mass_3[t._body]
         # the wheel's share of its body: inverse mass and inverse moment, n times larger
