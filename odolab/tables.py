@@ -7,11 +7,29 @@ from __future__ import annotations
 import math
 import statistics
 
+
+def fixed(x, decimals=1, *, sign=False, width=0):
+    """``x`` as text, rounded to ``decimals`` places, never a signed zero.
+
+    A value that rounds to zero prints ``0.0`` (``+0.0`` with ``sign``), whatever
+    the sign of the rounding noise beneath it: a residual of −3·10⁻¹⁴ on one CPU
+    and +2·10⁻¹⁴ on another must read the same.  ``width`` pads on the left.
+
+    >>> fixed(-0.04), fixed(-0.04, sign=True), fixed(-0.06, sign=True), fixed(-2.5e-13, 3)
+    ('0.0', '+0.0', '-0.1', '0.000')
+    >>> fixed(1089.2468, 1, width=8)
+    '  1089.2'
+    """
+    value = round(float(x), decimals) + 0.0          # round first, then drop the sign of a zero
+    return f"{value:{'+' if sign else ''}{width}.{decimals}f}"
+
+
 _HEADER = f"{'':8} {'odometry':>12} {'measured':>12} {'error':>10} {'%error':>8}"
 
 
 def _row(label, odo, meas, err, pct, unit):
-    return f"{label:8} {odo:9.1f} {unit:>2} {meas:9.1f} {unit:>2} {err:+7.1f} {unit:>2} {pct:+7.2f}%"
+    return (f"{label:8} {fixed(odo, 1, width=9)} {unit:>2} {fixed(meas, 1, width=9)} {unit:>2} "
+            f"{fixed(err, 1, sign=True, width=7)} {unit:>2} {fixed(pct, 2, sign=True, width=7)}%")
 
 
 def format_test(title, result):
@@ -39,11 +57,13 @@ def format_track(result):
     for name, c in result.calibrations.items():
         e = result.errors[name]
         lines.append(
-            f"  {name:14} {c.E_b:8.4f} {c.E_d:8.4f} {e.mean_position_error('cw'):8.3f} "
-            f"{e.mean_position_error('ccw'):8.3f} {math.degrees(e.mean_orientation_error('cw')):+8.1f} "
-            f"{math.degrees(e.mean_orientation_error('ccw')):+8.1f} {e.position_rmse:8.3f} "
-            f"{math.degrees(e.orientation_rmse):8.2f} {e.paper_position_rmse:13.3f} "
-            f"{math.degrees(e.paper_orientation_rmse):6.1f}")
+            f"  {name:14} {c.E_b:8.4f} {c.E_d:8.4f} {fixed(e.mean_position_error('cw'), 3, width=8)} "
+            f"{fixed(e.mean_position_error('ccw'), 3, width=8)} "
+            f"{fixed(math.degrees(e.mean_orientation_error('cw')), 1, sign=True, width=8)} "
+            f"{fixed(math.degrees(e.mean_orientation_error('ccw')), 1, sign=True, width=8)} "
+            f"{fixed(e.position_rmse, 3, width=8)} {fixed(math.degrees(e.orientation_rmse), 2, width=8)} "
+            f"{fixed(e.paper_position_rmse, 3, width=13)} "
+            f"{fixed(math.degrees(e.paper_orientation_rmse), 1, width=6)}")
     lines.append("  (RMSE: over all runs; paper-RMSE: √(CW² + CCW²) of the mean errors, as Table 3)")
     try:
         tests = result.t_tests("small_angle", "exact")
@@ -63,13 +83,14 @@ def format_track_table1(kit, paper):
     for key, label in (("stargazer", "Stargazer pose"), ("before", "Before calibration")):
         for d in ("cw", "ccw"):
             k, p = kit[key][d], paper[key][d]
-            lines.append(f"  {label:18} {d.upper():3} {k[0]:8.2f} {k[1]:8.2f} {k[2]:+8.1f} | "
-                         f"{p[0]:8.2f} {p[1]:8.2f} {p[2]:+8.1f}")
+            cells = [f"{fixed(v[0], 2, width=8)} {fixed(v[1], 2, width=8)} {fixed(v[2], 1, sign=True, width=8)}"
+                     for v in (k, p)]
+            lines.append(f"  {label:18} {d.upper():3} {cells[0]} | {cells[1]}")
     return "\n".join(lines)
 
 
 def _paper_triple(s):
-    return f"({s[0]:6.0f},{s[1]:5.0f},{s[2]:6.1f})"
+    return f"({fixed(s[0], 0, width=6)},{fixed(s[1], 0, width=5)},{fixed(s[2], 1, width=6)})"
 
 
 def format_quadruped(result):

@@ -171,7 +171,11 @@ def _least_squares(dataset, runs, every=10):
         return np.concatenate([path, END_WEIGHT * np.sqrt(path.size / end.size) * end])
 
     x0 = np.ones(k + 1) if m.robot == "diff" else np.r_[np.ones(k + 1), 0.0]
-    return geometry(optimize.least_squares(residuals, x0, x_scale=0.01).x)
+    # Converged to the last stable digits (central differences, tight tolerances): the default
+    # stops ~1e-6 short of the minimum, and where it stops depends on the CPU's rounding.
+    fit = optimize.least_squares(residuals, x0, x_scale=0.01, jac="3-point", xtol=1e-12, ftol=1e-12,
+                                 gtol=1e-12)
+    return geometry(fit.x)
 
 
 _SOLVERS = {"umbmark": _umbmark, "jung_chung": _jung_chung, "line_spin": _line_spin,
