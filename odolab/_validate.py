@@ -2,6 +2,9 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
+import numpy as np
 
 
 def check_finite(name, value):
@@ -40,3 +43,58 @@ def check_positive_int(name, value, high=None):
         upper = f", at most {high}" if high is not None else ""
         raise ValueError(f"{name} must be an integer ≥ 1{upper}, got {value!r}")
     return value
+
+
+def check_seed(value, name="seed"):
+    """Return ``value`` if it is a non-negative integer (a random generator's seed), else raise."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class Range:
+    """The allowed values of one parameter: [low, high], open at an end if asked, in ``unit``."""
+
+    low: float
+    high: float
+    unit: str = ""
+    low_open: bool = False
+    high_open: bool = False
+
+    def check(self, name, value):
+        """Return ``value`` as a float if it lies in the range, else raise a ValueError naming it."""
+        return check_range(name, value, self.low, self.high, low_open=self.low_open,
+                           high_open=self.high_open, unit=self.unit)
+
+
+def bounded(**ranges):
+    """Class decorator: check a dataclass's fields against ``ranges`` ({field: Range}) on creation.
+
+    The bounds are declared once, as data, and kept on the class as ``BOUNDS``; a
+    ``__post_init__`` of the class's own runs after them.  Put it *under*
+    ``@dataclass`` so that the dataclass's ``__init__`` calls the check:
+
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True)
+    ... @bounded(mu=Range(0.0, 2.0, low_open=True))
+    ... class Floor:
+    ...     mu: float = 0.8
+    >>> Floor(3.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: mu must be in (0, 2], got 3.0
+    """
+    def decorate(cls):
+        own = cls.__dict__.get("__post_init__")
+
+        def __post_init__(self):
+            for name, allowed in ranges.items():
+                allowed.check(name, getattr(self, name))
+            if own is not None:
+                own(self)
+
+        cls.__post_init__ = __post_init__
+        cls.BOUNDS = dict(ranges)
+        return cls
+    return decorate

@@ -7,23 +7,26 @@ Bad input ends with a one-line message and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
-from odolab import tables
-from odolab.calibration import logs as logcal
 from odolab.calibration import twincat
-from odolab.errors import DiffDriveGeometry
 from odolab.calibration.carlike import PAPER_RADIUS, paper_car
-from odolab.experiments import line_spin_protocol, umbmark_experiment
 from odolab.calibration.mbo import to_paper_units
+from odolab.calibration.registry import RECORDED
+from odolab.course import tables
+from odolab.experiments import line_spin_protocol, umbmark_experiment
+from odolab.experiments import recorded as recorded_experiments
 from odolab.experiments.quadruped import FLOORS, WalkSetup, quadruped_protocol
 from odolab.experiments.track import track_protocol
-from odolab.logs import read_dataset
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, scale_factor
+from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
+from odolab.recordings.optiodom import read_dataset
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
 
 def _number(low, high, unit):
@@ -165,7 +168,6 @@ def _track(args):
 
 
 def _case_json(case):
-    from odolab.calibration.mbo import to_paper_units
     out = {"name": case.name, "group": case.group}
     for m in ("measured", "true", "direct", "direct_engine", "mbo", "mbo_nominal"):
         out[m] = [float(v) for v in to_paper_units(getattr(case, m))]
@@ -213,16 +215,27 @@ def _paper_car(args):
                       "(Table 2: 1.0351, 1.0426)", "Notes:"] + [f"  - {n}" for n in p.notes])
 
 
+def _bench_module():
+    """``benchmarks/bench.py`` of the source checkout this package runs from (it is not installed)."""
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench.py"
+    if not path.is_file():
+        raise ValueError(f"odolab bench measures a source checkout: {path} is not there")
+    spec = importlib.util.spec_from_file_location("odolab_bench", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def _bench(args):
-    from odolab import bench
+    bench = _bench_module()
     figures = bench.run(runs=args.runs, generations=args.generations, notebooks=not args.no_notebooks)
     return figures if args.json else bench.format_report(figures)
 
 
 def _log(args):
     dataset = read_dataset(args.dataset_dir)
-    c = logcal.calibrate(dataset, args.method)
-    held = logcal.cross_validate(dataset, args.method) if args.cross_validate else None
+    c = recorded_experiments.calibrate(dataset, args.method)
+    held = recorded_experiments.cross_validate(dataset, args.method) if args.cross_validate else None
     summary = {"dataset": dataset.name, "robot": dataset.metadata.robot, "method": args.method,
                "E_b": c.E_b, "E_d": c.E_d, "wheel_base_m": c.geometry.wheel_base,
                "wheel_diameters_m": list(c.geometry.wheel_diameters),
@@ -278,7 +291,7 @@ def build_parser():
 
     lg = sub.add_parser("log", help="calibrate a recorded dataset (OptiOdom layout)")
     lg.add_argument("dataset_dir", metavar="DATASET_DIR", help="a folder <id>/ with <id>_metadata.csv")
-    lg.add_argument("--method", choices=logcal.METHODS, default="least_squares")
+    lg.add_argument("--method", choices=tuple(RECORDED), default="least_squares")
     lg.add_argument("--cross-validate", action="store_true",
                     help="also fit without each CW/CCW pair (or run) and test on it")
     lg.add_argument("--json", action="store_true")

@@ -2,7 +2,8 @@
 
 *Systematic* errors are differences between a robot's true geometry and the
 nominal geometry its computer believes in; they bias every run the same way
-and calibration can remove them.  *Non-systematic* errors differ from run to
+and calibration can remove them (the geometries themselves live in
+:mod:`odolab.kinematics.geometry`).  *Non-systematic* errors differ from run to
 run (floor bumps, slip, measurement noise); calibration cannot remove them, it
 can only average over them.  Both are small frozen dataclasses.
 """
@@ -10,33 +11,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from odolab._validate import check_range
+from odolab._validate import Range, bounded
+from odolab.kinematics.geometry import DiffDriveGeometry
+
+
+_RELATIVE = Range(-0.2, 0.2)
 
 
 @dataclass(frozen=True)
-class DiffDriveGeometry:
-    """Kinematic geometry of a differential-drive robot (all in m).
-
-    The defaults are the TwinCAT paper's nominal values: wheel diameter 100 mm,
-    wheel base (distance between the wheels' contact points) 550 mm.
-    """
-
-    right_wheel_diameter: float = 0.100
-    left_wheel_diameter: float = 0.100
-    wheel_base: float = 0.550
-
-    def __post_init__(self):
-        check_range("right_wheel_diameter", self.right_wheel_diameter, 0.01, 1.0, unit="m")
-        check_range("left_wheel_diameter", self.left_wheel_diameter, 0.01, 1.0, unit="m")
-        check_range("wheel_base", self.wheel_base, 0.05, 3.0, unit="m")
-
-    @property
-    def mean_wheel_diameter(self):
-        """Mean of both wheel diameters (m)."""
-        return (self.right_wheel_diameter + self.left_wheel_diameter) / 2.0
-
-
-@dataclass(frozen=True)
+@bounded(right_wheel_diameter=_RELATIVE, left_wheel_diameter=_RELATIVE, wheel_base=_RELATIVE)
 class DiffDriveErrors:
     """Systematic errors as relative deviations: true = nominal × (1 + error).
 
@@ -49,10 +32,6 @@ class DiffDriveErrors:
     left_wheel_diameter: float = 0.0
     wheel_base: float = 0.0
 
-    def __post_init__(self):
-        for name in ("right_wheel_diameter", "left_wheel_diameter", "wheel_base"):
-            check_range(name, getattr(self, name), -0.2, 0.2)
-
     def apply(self, nominal: DiffDriveGeometry) -> DiffDriveGeometry:
         """The true geometry of a robot whose computer believes ``nominal``."""
         return DiffDriveGeometry(
@@ -63,6 +42,7 @@ class DiffDriveErrors:
 
 
 @dataclass(frozen=True)
+@bounded(roughness=Range(0.0, 0.5), mu=Range(0.0, 2.0, low_open=True))
 class FloorNoise:
     """Non-systematic disturbances from the floor.
 
@@ -74,12 +54,10 @@ class FloorNoise:
     roughness: float = 0.0
     mu: float = 0.8
 
-    def __post_init__(self):
-        check_range("roughness", self.roughness, 0.0, 0.5)
-        check_range("mu", self.mu, 0.0, 2.0, low_open=True)
-
 
 @dataclass(frozen=True)
+@bounded(ruler_sigma=Range(0.0, 0.01, "m"), ruler_resolution=Range(0.0, 0.01, "m"),
+         protractor_sigma=Range(0.0, 0.1, "rad"), protractor_resolution=Range(0.0, 0.1, "rad"))
 class MeasurementNoise:
     """How well a person measures the pen drawing on the floor.
 
@@ -93,12 +71,6 @@ class MeasurementNoise:
     ruler_resolution: float = 0.0005
     protractor_sigma: float = 0.004
     protractor_resolution: float = 0.0017453292519943296
-
-    def __post_init__(self):
-        check_range("ruler_sigma", self.ruler_sigma, 0.0, 0.01, unit="m")
-        check_range("ruler_resolution", self.ruler_resolution, 0.0, 0.01, unit="m")
-        check_range("protractor_sigma", self.protractor_sigma, 0.0, 0.1, unit="rad")
-        check_range("protractor_resolution", self.protractor_resolution, 0.0, 0.1, unit="rad")
 
 
 EXACT_MEASUREMENT = MeasurementNoise(0.0, 0.0, 0.0, 0.0)

@@ -30,28 +30,24 @@ INCREMENTS_PER_REV_CAR = 1200
 """The car-like paper's rear-wheel encoders: 1200 pulses per wheel revolution."""
 
 
-def scale_factor(wheel_diameter, increments_per_rev):
-    """Eq. (14): wheel travel per encoder increment (m), for a diameter in m."""
-    return np.pi * wheel_diameter / increments_per_rev
-
-
 class Encoders:
-    """Incremental encoders on wheels of a :class:`~odolab.robots.traction.Traction`.
+    """Incremental encoders on wheels of a world's wheel arrays (``world.wheels``: the physical
+    :class:`~odolab.physics.wheels.WheelSolver`, or an ideal twin's).
 
-    ``wheels`` are wheel indices in the traction solver; ``increments_per_rev``
+    ``wheels`` are wheel indices in those arrays; ``increments_per_rev``
     counts per wheel revolution.  Each encoder starts at a random phase within
     one increment, as a real one does.
     """
 
-    def __init__(self, traction, wheels, increments_per_rev, rng):
+    def __init__(self, solver, wheels, increments_per_rev, rng):
         self.increments_per_rev = check_positive_int("increments_per_rev", increments_per_rev, 10**7)
-        self._traction = traction
+        self._solver = solver
         self._wheels = np.asarray(wheels, dtype=np.intp)
         self._phase = rng.random(len(self._wheels))
         self._zero = np.floor(self._phase + self._turns())
 
     def _turns(self):
-        return self._traction.phi[self._wheels] * (self.increments_per_rev / (2 * np.pi))
+        return self._solver.phi[self._wheels] * (self.increments_per_rev / (2 * np.pi))
 
     def counts(self):
         """Increments counted since the start (integers, as an int64 array)."""

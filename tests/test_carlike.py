@@ -5,11 +5,13 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from odolab import tracks
 from odolab.calibration import carlike as cal
-from odolab.experiments.track import (calibrate_all, pose_errors, steering_calibration, track_protocol,
-                                      track_runs)
-from odolab.robots.carlike import CarGeometry, CarLikeRobot, Steering
+from odolab.drive import drive
+from odolab.robots.computer import CONTROL_PERIOD
+from odolab.experiments.track import (calibrate_all, pose_errors, steering_calibration, track_protocol, track_runs)
+from odolab.kinematics.geometry import CarGeometry
+from odolab.robots.carlike import CarLikeRobot, Steering
 from odolab.sensors import Gyro
-from odolab.world import World
+from odolab.physics.world import World
 
 
 def _calibrate(E_b, E_d, straight, radius, noise="none", runs=1, seed=0, speed=1.0):
@@ -102,10 +104,10 @@ def test_fast_car_slides_off_the_curve():
     for v in (1.0, 3.5):
         world = World(dt=0.005, mu=mu)
         car = CarLikeRobot(world)
-        (log,) = tracks.drive_cars([car], [tracks.stadium(1.5, rho, "ccw", v)], steering_belief=Steering(),
-                                   increments_per_rev=1200, gyro=Gyro(world.rng))
+        (log,) = drive([car], [tracks.stadium(1.5, rho, "ccw", v)], increments_per_rev=1200,
+                       steering_belief=Steering(), gyro=Gyro(world.rng))
         deviation[v] = tracks.distance_to_stadium(log.pose[:, :2], 1.5, rho).max()
-        top[v] = (np.hypot(*np.diff(log.pose[:, :2], axis=0).T) / tracks.CONTROL_PERIOD).max()
+        top[v] = (np.hypot(*np.diff(log.pose[:, :2], axis=0).T) / CONTROL_PERIOD).max()
     assert top[3.5] > np.sqrt(mu * 9.81 * rho)              # faster than the curve allows
     assert deviation[3.5] > 0.5 and deviation[1.0] < 0.2
 

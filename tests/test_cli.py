@@ -94,8 +94,8 @@ def test_track_bad_input(args, needle):
 
 
 def test_bench_reports_ratios_measured_in_one_run():
-    from odolab import bench
-    figures = bench.run(runs=2, generations=2, notebooks=False)
+    from odolab.cli import _bench_module
+    figures = _bench_module().run(runs=2, generations=2, notebooks=False)
     for robot in ("diffdrive", "carlike", "quadruped"):
         rate, bare = figures["robot_steps_per_s"][robot], figures["bare_pymunk_steps_per_s"][robot]
         assert rate > 0 and bare > 0

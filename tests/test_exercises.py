@@ -1,8 +1,9 @@
 """The notebooks' check functions accept right answers and reject wrong ones."""
 import pytest
 
-from odolab import exercises as ex
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, scale_factor
+from odolab.course import exercises as ex
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
+from odolab.kinematics.geometry import scale_factor
 
 
 @pytest.mark.parametrize("bad", [None, "many", float("nan"), 1000.0])

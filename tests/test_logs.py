@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from odolab import logs
-from odolab.calibration import logs as logcal
-from odolab.errors import DiffDriveGeometry
+from odolab.recordings import optiodom
+from odolab.experiments import recorded
+from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import umbmark_experiment
 
 DATA = Path(os.environ.get("ODOLAB_DATA", Path(__file__).resolve().parents[2] / "shared" / "data" / "optiodom"))
@@ -19,8 +19,8 @@ needs_data = pytest.mark.skipif(not SQUARES, reason=f"OptiOdom recordings not fo
 @needs_data
 @pytest.mark.parametrize("folder", SQUARES, ids=lambda p: p.name)
 def test_umbmark_lowers_the_final_error_several_times_on_real_squares(folder):
-    ds = logs.read_dataset(folder)
-    result = logcal.calibrate(ds, "umbmark")
+    ds = optiodom.read_dataset(folder)
+    result = recorded.calibrate(ds, "umbmark")
     assert result.final_pos_rms_before > 0.015                   # centimetres before
     assert result.final_pos_rms_after < result.final_pos_rms_before / 4
     assert result.final_pos_rms_after < 0.008                    # millimetres after
@@ -29,7 +29,7 @@ def test_umbmark_lowers_the_final_error_several_times_on_real_squares(folder):
 @needs_data
 def test_umbmark_finds_one_physical_robot_up_to_the_common_scale():
     """Nominal b 0.200/0.205 and D 0.084/0.085: the estimates agree as b/D, not as b."""
-    found = [logcal.calibrate(logs.read_dataset(f), "umbmark").geometry for f in SQUARES]
+    found = [recorded.calibrate(optiodom.read_dataset(f), "umbmark").geometry for f in SQUARES]
     ratios = [g.wheel_base / np.mean(g.wheel_diameters) for g in found]
     assert max(ratios) - min(ratios) < 0.01 * np.mean(ratios)
     bases = [g.wheel_base for g in found]
@@ -39,39 +39,39 @@ def test_umbmark_finds_one_physical_robot_up_to_the_common_scale():
 @needs_data
 def test_least_squares_does_at_least_as_well_as_umbmark_on_held_out_runs():
     """Every run predicted by a fit without its CW/CCW pair, pooled over the square recordings."""
-    held = logcal.compare_held_out([logs.read_dataset(f) for f in SQUARES])
+    held = recorded.compare_held_out([optiodom.read_dataset(f) for f in SQUARES])
     assert sum(len(e) for e in held.errors["umbmark"].values()) == 6 * len(SQUARES)
     assert held.rms("least_squares") <= held.rms("umbmark") < 0.008
-    before = np.vstack([logcal.held_out_errors(logs.read_dataset(f), "umbmark")[0] for f in SQUARES])
+    before = np.vstack([recorded.held_out_errors(optiodom.read_dataset(f), "umbmark")[0] for f in SQUARES])
     assert held.rms("least_squares") < np.sqrt(np.mean(np.sum(before ** 2, axis=1))) / 4
 
 
 @needs_data
 def test_line_spin_on_the_ivanjko_path():
-    ds = logs.read_dataset(DATA / "diff" / "ivanjko" / "250620201618")
-    g = logcal.calibrate(ds, "line_spin").geometry
+    ds = optiodom.read_dataset(DATA / "diff" / "ivanjko" / "250620201618")
+    g = recorded.calibrate(ds, "line_spin").geometry
     assert 0.195 < g.wheel_base < 0.206 and 0.083 < g.wheel_diameters[0] < 0.0845
 
 
 @needs_data
 def test_least_squares_calibrates_the_tricycle():
     for folder in sorted((DATA / "tricyc" / "square").glob("*")):
-        result = logcal.calibrate(logs.read_dataset(folder), "least_squares")
+        result = recorded.calibrate(optiodom.read_dataset(folder), "least_squares")
         assert result.final_pos_rms_after < result.final_pos_rms_before / 5
 
 
 def test_simulated_runs_exported_and_read_back_calibrate_the_same(tmp_path):
     true = DiffDriveGeometry(0.1003, 0.0997, 0.556)
     run = umbmark_experiment(true, side=1.0, runs=2, seed=1)
-    metadata, runs = logs.from_drive_logs(run.logs, DiffDriveGeometry(), 20480, side=1.0)
-    memory = logs.Dataset("sim", "memory", metadata, runs)
-    folder = logs.write_dataset(tmp_path, "sim", metadata, runs)
-    disk = logs.read_dataset(folder)
+    metadata, runs = optiodom.from_drive_logs(run.logs, DiffDriveGeometry(), 20480, side=1.0)
+    memory = optiodom.Dataset("sim", "memory", metadata, runs)
+    folder = optiodom.write_dataset(tmp_path, "sim", metadata, runs)
+    disk = optiodom.read_dataset(folder)
     for method in ("umbmark", "jung_chung", "least_squares"):
-        a, b = logcal.calibrate(memory, method), logcal.calibrate(disk, method)
+        a, b = recorded.calibrate(memory, method), recorded.calibrate(disk, method)
         assert a.geometry.wheel_base == pytest.approx(b.geometry.wheel_base, rel=1e-12)
         assert np.allclose(a.geometry.wheel_diameters, b.geometry.wheel_diameters, rtol=1e-12)
-    assert logcal.calibrate(disk, "umbmark").geometry.wheel_base == pytest.approx(0.556, abs=0.002)
+    assert recorded.calibrate(disk, "umbmark").geometry.wheel_base == pytest.approx(0.556, abs=0.002)
 
 
 def _copy(tmp_path):
@@ -90,7 +90,7 @@ def test_truncated_file_names_file_and_line(tmp_path):
     lines = run.read_text().splitlines()
     run.write_text("\n".join(lines[:40]) + "\n" + lines[40][:12] + "\n")
     with pytest.raises(ValueError, match=rf"{run.name}, line 41: expected 6 columns"):
-        logs.read_dataset(folder)
+        optiodom.read_dataset(folder)
 
 
 @needs_data
@@ -103,7 +103,7 @@ def test_nan_names_file_and_line(tmp_path):
     lines[9] = ",".join(parts)
     run.write_text("\n".join(lines) + "\n")
     with pytest.raises(ValueError, match=rf"{run.name}, line 10: y must be a finite number"):
-        logs.read_dataset(folder)
+        optiodom.read_dataset(folder)
 
 
 @needs_data
@@ -113,12 +113,12 @@ def test_missing_metadata_field_and_unequal_cw_ccw(tmp_path):
     text = meta.read_text()
     meta.write_text("\n".join(row for row in text.splitlines() if not row.startswith("encRes")) + "\n")
     with pytest.raises(ValueError, match=r"_metadata.csv, line \d+: metadata field 'encRes'"):
-        logs.read_dataset(folder)
+        optiodom.read_dataset(folder)
     meta.write_text(text.replace("N,6", "N,5"))
     (folder / f"{folder.name}_run-06.csv").unlink()
-    ds = logs.read_dataset(folder)
+    ds = optiodom.read_dataset(folder)
     with pytest.raises(ValueError, match="as many CW runs as CCW runs, got 5"):
-        logcal.calibrate(ds, "umbmark")
+        recorded.calibrate(ds, "umbmark")
 
 
 @needs_data
@@ -126,23 +126,23 @@ def test_run_count_and_time_order(tmp_path):
     folder = _copy(tmp_path)
     (folder / f"{folder.name}_run-06.csv").unlink()
     with pytest.raises(ValueError, match="N says 6 runs, the folder holds 5"):
-        logs.read_dataset(folder)
+        optiodom.read_dataset(folder)
     folder = _copy(tmp_path / "b")
     run = folder / f"{folder.name}_run-01.csv"
     lines = run.read_text().splitlines()
     lines[5], lines[6] = lines[6], lines[5]
     run.write_text("\n".join(lines) + "\n")
     with pytest.raises(ValueError, match=rf"{run.name}, line 7: time must increase"):
-        logs.read_dataset(folder)
+        optiodom.read_dataset(folder)
 
 
 @needs_data
 def test_datasets_fetch_offline_from_odolab_data_and_verify(monkeypatch, tmp_path):
-    from odolab import datasets
+    from odolab.recordings import datasets
     monkeypatch.setenv("ODOLAB_DATA", str(DATA))
     assert "diff/square/230620202042" in datasets.names()
     folder = datasets.fetch("diff/square/230620202042")
-    assert logs.read_dataset(folder).metadata.side == 0.75
+    assert optiodom.read_dataset(folder).metadata.side == 0.75
     with pytest.raises(ValueError, match="unknown dataset"):
         datasets.fetch("diff/square/000")
     # a copy with one changed byte is refused

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from odolab.mystery import TOLERANCES, MysteryRobot, _answers, grade
+from odolab.course.mystery import TOLERANCES, MysteryRobot, _answers, grade
 
 
 @pytest.mark.parametrize("kind", ["diffdrive", "carlike"])
@@ -74,7 +74,7 @@ def test_a_careful_experimenter_passes():
     """UMBmark twice, the 1 m line (Eq. 15) and the 1080° spin (Eq. 16) find the hidden robot."""
     from odolab.calibration import twincat
     from odolab.calibration.umbmark import umbmark
-    from odolab.errors import DiffDriveGeometry
+    from odolab.kinematics.geometry import DiffDriveGeometry
     robot = MysteryRobot(2026)
     g = robot.nominal
     for _ in range(2):

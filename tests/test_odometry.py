@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from odolab import odometry
+from odolab.kinematics import odometry
 
 
 def test_paper_figure_midpoint_error_at_10ms():

@@ -4,9 +4,9 @@ import pytest
 
 from odolab.errors import EXACT_MEASUREMENT, MeasurementNoise
 from odolab.robots.diffdrive import DiffDriveRobot
-from odolab.sensors import (INCREMENTS_PER_REV_TWINCAT, Encoders, Gyro, Protractor, Ruler, Stargazer,
-                            scale_factor)
-from odolab.world import World
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, Encoders, Gyro, Protractor, Ruler, Stargazer
+from odolab.kinematics.geometry import scale_factor
+from odolab.physics.world import World
 
 
 def test_twincat_scale_factor_is_consistent_with_20480_increments():
@@ -17,13 +17,13 @@ def test_twincat_scale_factor_is_consistent_with_20480_increments():
 def test_encoders_count_quantised_rotation():
     world = World()
     robot = DiffDriveRobot(world)
-    enc = Encoders(world.traction, robot.wheels, 200, world.rng)
+    enc = Encoders(world.wheels, robot.wheels, 200, world.rng)
     assert enc.counts().tolist() == [0, 0]
-    world.traction.phi[list(robot.wheels)] = [2 * np.pi, -np.pi]
+    world.wheels.phi[list(robot.wheels)] = [2 * np.pi, -np.pi]
     counts = enc.counts()
     assert counts.dtype == np.int64
     assert counts[0] in (199, 200, 201) and counts[1] in (-101, -100, -99)
-    world.traction.phi[list(robot.wheels)] += 2 * np.pi / 200 * 0.2      # less than one increment
+    world.wheels.phi[list(robot.wheels)] += 2 * np.pi / 200 * 0.2      # less than one increment
     assert np.abs(enc.counts() - counts).max() <= 1
 
 
@@ -31,7 +31,7 @@ def test_encoder_rejects_bad_resolution():
     world = World()
     robot = DiffDriveRobot(world)
     with pytest.raises(ValueError, match="increments_per_rev"):
-        Encoders(world.traction, robot.wheels, 0, world.rng)
+        Encoders(world.wheels, robot.wheels, 0, world.rng)
 
 
 def test_ruler_reads_to_its_graduation():

@@ -4,7 +4,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from odolab.calibration import twincat
-from odolab.errors import DiffDriveErrors, DiffDriveGeometry
+from odolab.errors import DiffDriveErrors
+from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import line_spin_protocol
 
 

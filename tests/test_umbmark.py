@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from odolab import odometry
+from odolab.kinematics import odometry
 from odolab.calibration.umbmark import umbmark
-from odolab.errors import DiffDriveGeometry
+from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import umbmark_experiment
 
 

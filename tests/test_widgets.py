@@ -1,5 +1,5 @@
 """The apps: a run gives a result, re-enables its button, and follows the sliders."""
-from odolab.widgets import DriveApp, TrackApp
+from odolab.course.widgets import DriveApp, TrackApp
 
 
 def test_drive_app_follows_its_sliders():

@@ -3,17 +3,19 @@ import numpy as np
 import pytest
 
 from odolab import tracks
-from odolab.errors import DiffDriveErrors, DiffDriveGeometry
+from odolab.drive import drive
+from odolab.errors import DiffDriveErrors
+from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.robots.carlike import CarLikeRobot
 from odolab.robots.diffdrive import DiffDriveRobot
-from odolab.robots.traction import static_loads
+from odolab.physics.contacts import static_loads
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
-from odolab.world import FloorPatch, World
+from odolab.physics.world import FloorPatch, World
 
 
 def _drive(world, program, true=None):
     robot = DiffDriveRobot(world, true=true)
-    (log,) = tracks.drive([robot], [program], increments_per_rev=INCREMENTS_PER_REV_TWINCAT)
+    (log,) = drive([robot], [program], increments_per_rev=INCREMENTS_PER_REV_TWINCAT)
     return robot, log
 
 
@@ -28,7 +30,7 @@ def test_low_speed_on_grippy_floor_matches_the_kinematic_model():
     wheel_travel = np.array([true.right_wheel_diameter, true.left_wheel_diameter]) / 2
     # compare the whole path with the kinematic model fed by the log's encoder counts
     counts = np.diff(log.counts, axis=0)
-    from odolab.odometry import integrate
+    from odolab.kinematics.odometry import integrate
     ideal = integrate(counts[:, 0] * np.pi * 2 * wheel_travel[0] / INCREMENTS_PER_REV_TWINCAT,
                       counts[:, 1] * np.pi * 2 * wheel_travel[1] / INCREMENTS_PER_REV_TWINCAT,
                       true.wheel_base, method="arc")

@@ -3,7 +3,7 @@
 The car's odometry (paper ``001``) is differential-drive odometry on the rear
 axle: nominal tread b_n, nominal diameters D_n.  The errors are Eq. (1):
 E_b = b_true / b_n and E_d = D_R / D_L.  Four methods, each returning a
-:class:`CarCalibration`:
+:class:`~odolab.calibration.result.Calibration`:
 
 ``paper``          Eqs. (8)–(9) exactly as published, from the final orientation errors;
 ``exact``          the kit's inversion: the heading change of a run is *linear* in the
@@ -29,32 +29,15 @@ follow exactly when w = 1 (D_n is the *harmonic* mean of D_R and D_L) and
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, stats
 
-from odolab import odometry
 from odolab._validate import check_range
-from odolab.robots.carlike import CarGeometry
-
-
-@dataclass(frozen=True)
-class CarCalibration:
-    """A method's estimate: E_b, E_d, the corrected geometry and its intermediates.
-
-    ``alpha``/``beta`` (rad) are the paper's orientation errors (or the
-    method's analogue); ``details`` holds what else the method computed (radius
-    R, confidence intervals, …).
-    """
-
-    method: str
-    E_b: float
-    E_d: float
-    geometry: CarGeometry
-    alpha: float = float("nan")
-    beta: float = float("nan")
-    details: dict = field(default_factory=dict)
+from odolab.calibration.result import Calibration
+from odolab.kinematics import odometry
+from odolab.kinematics.geometry import CarGeometry, scale_factor
 
 
 def corrected_geometry(nominal, E_b, E_d):
@@ -82,8 +65,8 @@ def paper(theta_cw, theta_ccw, radius, nominal=CarGeometry()):
     # E_d = (R − b/2)/(R + b/2) with R = ρ/sin(β/2), written without dividing by sin(β/2)
     e_d = (radius - half * s) / (radius + half * s)
     big_r = np.inf if s == 0 else radius / s
-    return CarCalibration("paper", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
-                          float(alpha), float(beta), {"R_m": float(big_r)})
+    return Calibration("paper", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
+                       float(alpha), float(beta), details={"R_m": float(big_r)})
 
 
 def solve_headings(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev, mean_diameter):
@@ -117,8 +100,8 @@ def exact(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev, nominal=
     d_r, d_l, tread = solve_headings(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev,
                                      nominal.mean_wheel_diameter)
     e_d, e_b = d_r / d_l, tread / nominal.tread
-    return CarCalibration("exact", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
-                          details={"D_R_over_b": d_r / tread, "D_L_over_b": d_l / tread})
+    return Calibration("exact", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
+                       details={"D_R_over_b": d_r / tread, "D_L_over_b": d_l / tread})
 
 
 def small_angle(error_cw, error_ccw, straight, radius, nominal=CarGeometry()):
@@ -136,9 +119,9 @@ def small_angle(error_cw, error_ccw, straight, radius, nominal=CarGeometry()):
     kappa = (a + c) / (2 * (straight + np.pi * radius))
     eps = (a - c) / (2 * np.pi)
     e_b, e_d = 1.0 + eps, 1.0 - kappa * nominal.tread
-    return CarCalibration("small_angle", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
-                          float(np.pi * eps), float(kappa * straight),
-                          {"kappa_per_m": kappa, "epsilon": eps})
+    return Calibration("small_angle", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
+                       float(np.pi * eps), float(kappa * straight),
+                       details={"kappa_per_m": kappa, "epsilon": eps})
 
 
 def orientation_errors(E_b, E_d, straight, radius, nominal=CarGeometry(), true_mean_diameter=None):
@@ -159,7 +142,7 @@ def orientation_errors(E_b, E_d, straight, radius, nominal=CarGeometry(), true_m
 
 def odometry_path(counts, start, geometry, increments_per_rev, method="midpoint"):
     """Poses (m, 3) of one run dead-reckoned with ``geometry`` from its count log (m, 2)."""
-    delta = np.diff(np.asarray(counts), axis=0) * _sf(geometry, increments_per_rev)
+    delta = np.diff(np.asarray(counts), axis=0) * rear_scale_factors(geometry, increments_per_rev)
     return odometry.integrate(delta[:, 0], delta[:, 1], geometry.tread, method, start=tuple(start))
 
 
@@ -173,7 +156,7 @@ def reintegrate(counts, starts, geometry, increments_per_rev, method="midpoint")
 
 
 def _final_poses(steps, starts, geometry, increments_per_rev, method="midpoint"):
-    delta = steps * _sf(geometry, increments_per_rev)
+    delta = steps * rear_scale_factors(geometry, increments_per_rev)
     return odometry.final_pose(delta[..., 0], delta[..., 1], geometry.tread, method, np.asarray(starts, float))
 
 
@@ -213,12 +196,69 @@ def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(
     e_b, e_d = fit.x
     ci = {"E_b": (float(e_b - half[0]), float(e_b + half[0])),
           "E_d": (float(e_d - half[1]), float(e_d + half[1]))}
-    return CarCalibration("least_squares", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
-                          details={"ci95": ci, "nfev": int(fit.nfev)})
+    return Calibration("least_squares", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
+                       details={"ci95": ci, "nfev": int(fit.nfev)})
 
 
-def _sf(geometry, increments_per_rev):
-    return np.pi * np.array([geometry.right_wheel_diameter, geometry.left_wheel_diameter]) / increments_per_rev
+def rear_scale_factors(geometry, increments_per_rev):
+    """Eq. (14) for the rear wheels (right, left): m per increment."""
+    return scale_factor([geometry.right_wheel_diameter, geometry.left_wheel_diameter], increments_per_rev)
+
+
+# -- the family's common shape: every method fits a Laps -------------------------------------
+
+@dataclass(frozen=True)
+class Laps:
+    """What the track methods are given: the laps' measurements, reduced once for all of them.
+
+    ``theta`` and ``position_error`` are the mean final orientation (rad) and position
+    (m, track frame) errors, odometry − truth, with the nominal geometry, by direction
+    (``"cw"``, ``"ccw"``); ``counts_total`` the mean total increments (right, left) of a
+    lap and ``turn`` its mean true heading change (rad); ``counts``, ``starts`` and
+    ``ends`` every run's count log, measured start pose and end pose with its heading
+    unwrapped (start + true turn).
+    """
+
+    nominal: CarGeometry
+    straight: float
+    radius: float
+    increments_per_rev: int
+    theta: dict
+    position_error: dict
+    counts_total: dict
+    turn: dict
+    counts: list
+    starts: np.ndarray
+    ends: np.ndarray
+
+
+def fit_uncalibrated(laps):
+    """The nominal geometry itself: the baseline every method is compared with."""
+    return Calibration("uncalibrated", 1.0, 1.0, laps.nominal)
+
+
+def fit_small_angle(laps):
+    """:func:`small_angle` on the laps' mean final position errors."""
+    return small_angle(laps.position_error["cw"], laps.position_error["ccw"], laps.straight, laps.radius,
+                       laps.nominal)
+
+
+def fit_paper(laps):
+    """:func:`paper` (Eqs. 8–9) on the laps' mean final orientation errors."""
+    return paper(laps.theta["cw"], laps.theta["ccw"], laps.radius, laps.nominal)
+
+
+def fit_exact(laps):
+    """:func:`exact` on the laps' mean total counts and true turns."""
+    return exact(laps.counts_total["cw"], laps.counts_total["ccw"], laps.turn["cw"], laps.turn["ccw"],
+                 laps.increments_per_rev, laps.nominal)
+
+
+def fit_least_squares(laps):
+    """:func:`least_squares` on every run's final pose, started from :func:`fit_exact`."""
+    first = fit_exact(laps)
+    return least_squares(laps.counts, laps.starts, laps.ends, laps.increments_per_rev, laps.nominal,
+                         start=(first.E_b, first.E_d))
 
 
 # -- the paper's own numbers ------------------------------------------------------------------
@@ -243,7 +283,7 @@ Table 2's E_d give ρ ≈ 0.75 m through Eq. (9), and (S + πρ) ≈ 3.8 m with 
 class PaperCar:
     """Eqs. (8)–(9) applied to the paper's Table 1, and how its 'RMSE' row was computed."""
 
-    calibration: CarCalibration
+    calibration: Calibration
     theta_cw_deg: float
     theta_ccw_deg: float
     E_b_range: tuple

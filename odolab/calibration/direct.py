@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import Polynomial
 
-from odolab.odometry import integrate_body
+from odolab.kinematics.odometry import integrate_body
 
 DEGREES = (2, 1, 2)
 """Polynomial degree of the map of forward speed, sideways speed and turn rate."""

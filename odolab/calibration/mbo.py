@@ -28,9 +28,9 @@ from scipy.optimize import differential_evolution
 from tqdm.auto import tqdm
 
 from odolab._validate import check_positive_int
-from odolab.legs import (N_PARAMETERS, NOMINAL_LEGS, PARAMETER_NAMES, LegGeometry, paw_coordinates,
-                         support_pair_of)
-from odolab.odometry import body_displacement, integrate_body
+from odolab.kinematics.geometry import N_PARAMETERS, NOMINAL_LEGS, PARAMETER_NAMES, LegGeometry
+from odolab.kinematics.legs import paw_coordinates, support_pair_of
+from odolab.kinematics.odometry import body_displacement, integrate_body
 
 WEIGHTS = np.array([1.0, 1.0, 10.0])
 """Eq. (4)'s weights on (x mm, y mm, θ degrees): a degree counts as 10 mm."""

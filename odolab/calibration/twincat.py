@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, scale_factor
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
+from odolab.kinematics.geometry import scale_factor
 
 
 def percent_error(odometry, measured):

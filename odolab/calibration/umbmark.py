@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
-from odolab.errors import DiffDriveGeometry
+from odolab.kinematics.geometry import DiffDriveGeometry
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,13 @@
-"""The papers' protocols, run on simulated robots, returning plain results.
+"""The papers' protocols, run on simulated robots or on recorded data, returning plain results.
 
 * :mod:`~odolab.experiments.diffdrive` — the TwinCAT paper's line and spin tests, UMBmark;
+* :mod:`~odolab.experiments.steering` — the car paper's preliminary steering calibration;
 * :mod:`~odolab.experiments.track` — the car-like robot on the stadium track;
-* :mod:`~odolab.experiments.quadruped` — the quadruped's training walks and Tables 2–3.
+* :mod:`~odolab.experiments.quadruped` — the quadruped's training walks and Tables 2–3;
+* :mod:`~odolab.experiments.recorded` — calibration of recorded runs, on held-out runs too.
 """
-from odolab.experiments.diffdrive import (LineSpinResult, Setup, TestResult, Trial, UMBmarkRun,
-                                          drive_once, line_spin_protocol, paper_table, run_tests,
-                                          umbmark_experiment)
+from odolab.experiments.diffdrive import (LineSpinResult, Setup, TestResult, Trial, UMBmarkRun, drive_once,
+                                          line_spin_protocol, paper_table, run_tests, umbmark_experiment)
 
 __all__ = ["LineSpinResult", "Setup", "TestResult", "Trial", "UMBmarkRun", "drive_once",
            "line_spin_protocol", "paper_table", "run_tests", "umbmark_experiment"]

@@ -19,14 +19,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from odolab import kinematic, tracks
+from odolab import tracks
+from odolab.drive import drive
+from odolab.kinematics.odometry import in_start_frame, position_rms
+from odolab.robots.ideal import IdealDiffDrive, IdealWorld
 from odolab._validate import check_positive_int, check_range
 from odolab.calibration import twincat
 from odolab.calibration.umbmark import UMBmarkResult, umbmark
-from odolab.errors import DiffDriveGeometry, FloorNoise, MeasurementNoise
+from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.errors import FloorNoise, MeasurementNoise
 from odolab.robots.diffdrive import DiffDriveRobot
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, Protractor, Ruler
-from odolab.world import World
+from odolab.physics.world import World
 
 ROBOT_SPACING = 3.0
 """Distance (m) between the start points of robots that share a world."""
@@ -117,14 +121,29 @@ def drive_once(program, true=None, nominal=DiffDriveGeometry(), *, mu=0.8, patch
     """
     world = World(dt=setup.dt, mu=mu, patches=patches, roughness=roughness, seed=seed)
     robot = DiffDriveRobot(world, nominal, true)
-    (log,) = tracks.drive([robot], [program], increments_per_rev=setup.increments_per_rev,
-                          method=setup.method)
+    (log,) = drive([robot], [program], increments_per_rev=setup.increments_per_rev, method=setup.method)
     return log
 
 
-def _robots(world, n, nominal, true):
-    return [DiffDriveRobot(world, nominal, true, position=(0.0, ROBOT_SPACING * i),
-                           caster_angle=world.rng.uniform(-np.pi, np.pi)) for i in range(n)]
+MODELS = ("physics", "kinematic")
+"""What moves the robots: the pymunk physics, or the ideal kinematic twin (same computer)."""
+
+
+def _drive_batch(programs, nominal, true, seed, setup, progress, model):
+    """Drive one robot per program, side by side in one world; return (logs, the world's rng)."""
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+    if model == "physics":
+        world = World(dt=setup.dt, mu=setup.floor.mu, roughness=setup.floor.roughness, seed=seed)
+        robots = [DiffDriveRobot(world, nominal, true, position=(0.0, ROBOT_SPACING * i),
+                                 caster_angle=world.rng.uniform(-np.pi, np.pi)) for i in range(len(programs))]
+    else:
+        world = IdealWorld(seed=seed)
+        robots = [IdealDiffDrive(world, nominal, true, position=(0.0, ROBOT_SPACING * i))
+                  for i in range(len(programs))]
+    logs = drive(robots, programs, increments_per_rev=setup.increments_per_rev, method=setup.method,
+                 progress=progress)
+    return logs, world.rng
 
 
 def run_tests(tests, nominal, true, *, runs=3, seed=0, setup=Setup(), progress=False, model="physics"):
@@ -133,11 +152,9 @@ def run_tests(tests, nominal, true, *, runs=3, seed=0, setup=Setup(), progress=F
     ``tests`` is a sequence of ``("line", length_m, speed_mps)`` or
     ``("spin", angle_rad, rate_radps)``.  ``nominal`` is what the robot's computer
     believes, ``true`` its physical geometry.  ``model="kinematic"`` drives the
-    ideal kinematic model of :mod:`odolab.kinematic` instead (for the benchmark).
+    ideal kinematic twins of :mod:`odolab.robots.ideal` instead (same computer, no physics).
     """
     check_positive_int("runs", runs, 100)
-    if model not in ("physics", "kinematic"):
-        raise ValueError(f"model must be 'physics' or 'kinematic', got {model!r}")
     programs, kinds = [], []
     for kind, amount, speed in tests:
         if kind not in ("line", "spin"):
@@ -145,15 +162,7 @@ def run_tests(tests, nominal, true, *, runs=3, seed=0, setup=Setup(), progress=F
         program = tracks.line(amount, speed) if kind == "line" else tracks.spin(amount, speed)
         programs += [program] * runs
         kinds.append(kind)
-    if model == "physics":
-        world = World(dt=setup.dt, mu=setup.floor.mu, roughness=setup.floor.roughness, seed=seed)
-        rng = world.rng
-        logs = tracks.drive(_robots(world, len(programs), nominal, true), programs,
-                            increments_per_rev=setup.increments_per_rev, method=setup.method, progress=progress)
-    else:
-        rng = np.random.default_rng(seed)
-        logs = kinematic.drive(nominal, true, programs, increments_per_rev=setup.increments_per_rev, rng=rng,
-                               method=setup.method)
+    logs, rng = _drive_batch(programs, nominal, true, seed, setup, progress, model)
     ruler = Ruler(rng, setup.measurement)
     protractor = Protractor(rng, setup.measurement)
     results = []
@@ -237,16 +246,12 @@ class UMBmarkRun:
     @property
     def final_pos_rms_before(self):
         """Root mean square over all runs of the final position error before correction (m)."""
-        return _rms(np.vstack([self.cw_errors, self.ccw_errors]))
+        return position_rms(np.vstack([self.cw_errors, self.ccw_errors]))
 
     @property
     def final_pos_rms_after(self):
         """The same after UMBmark's correction (m)."""
-        return _rms(np.vstack([self.cw_errors_after, self.ccw_errors_after]))
-
-
-def _rms(errors):
-    return float(np.sqrt(np.mean(np.sum(errors**2, axis=1))))
+        return position_rms(np.vstack([self.cw_errors_after, self.ccw_errors_after]))
 
 
 def square_errors(nominal, true, side, runs, seed=0, setup=Setup(), progress=False):
@@ -255,19 +260,9 @@ def square_errors(nominal, true, side, runs, seed=0, setup=Setup(), progress=Fal
     Returns the end-point errors (true − odometry, arrays (runs, 2) in m, each in its
     run's start frame) of the CW and of the CCW runs, and the DriveLogs.
     """
-    world = World(dt=setup.dt, mu=setup.floor.mu, roughness=setup.floor.roughness, seed=seed)
     programs = [tracks.square(side, "cw")] * runs + [tracks.square(side, "ccw")] * runs
-    robots = _robots(world, len(programs), nominal, true)
-    logs = tracks.drive(robots, programs, increments_per_rev=setup.increments_per_rev,
-                        method=setup.method, progress=progress)
-    errors = []
-    for log in logs:
-        x0, y0, th0 = log.pose[0]
-        c, s = np.cos(th0), np.sin(th0)
-        dx, dy = log.pose[-1, :2] - (x0, y0)
-        true_end = np.array([c * dx + s * dy, -s * dx + c * dy])       # in the start frame
-        errors.append(true_end - log.odometry[-1, :2])
-    errors = np.array(errors)
+    logs, _ = _drive_batch(programs, nominal, true, seed, setup, progress, "physics")
+    errors = np.array([in_start_frame(log.pose[-1, :2], log.pose[0]) - log.odometry[-1, :2] for log in logs])
     return errors[:runs], errors[runs:], tuple(logs)
 
 

@@ -25,11 +25,13 @@ from tqdm.auto import tqdm
 
 from odolab._validate import check_range
 from odolab.calibration import direct, mbo
-from odolab.legs import NOMINAL_LEGS, LegGeometry
-from odolab.robots.quadruped import LegSolver, Quadruped
-from odolab.robots.traction import batch_order
+from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
+from odolab.physics.paws import PawSolver
+from odolab.robots.quadruped import Quadruped
+from odolab.physics.bodies import batch_order
+from odolab.kinematics.odometry import relative_poses
 from odolab.sensors import JOINT_PERIOD, Camera, JointSensors
-from odolab.world import FloorPatch, World
+from odolab.physics.world import FloorPatch, World
 
 FLOORS = {"carpet": 0.8, "lino": 0.5, "slippery carpet": 0.25}
 """Named floors and their friction coefficient μ."""
@@ -205,7 +207,7 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     substeps = int(round(JOINT_PERIOD / setup.dt))
     record = {k: np.zeros((n_samples, len(robots)) + shape) for k, shape in
               (("angles", (4, 3)), ("engine", (3,)), ("command", (3,)), ("pose", (3,)))}
-    solver = LegSolver.of(world)
+    solver = PawSolver.of(world)
     order = batch_order(world.space)
     rows = [order[r.trunk.id] for r in robots]
     current = [-1] * len(robots)
@@ -220,24 +222,17 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
         record["angles"][k] = sensors.read(solver.q)
         record["engine"][k] = solver.engine.speed
         record["command"][k] = solver.engine.command
-        state = world.traction.body_states(rows)          # one batch read: angle, x, y, ...
+        state = world.bodies.read()[rows]                 # one batch read: angle, x, y, ...
         record["pose"][k] = state[:, [1, 2, 0]]
         world.step(substeps)
     camera = Camera(world.rng, setup.camera_xy, setup.camera_theta)
     logs = []
     for j, (name, instr) in enumerate(sequences):
         end = int(round((schedule[j][-1] + SETTLE) / JOINT_PERIOD)) + 1
-        pose = _start_frame(record["pose"][:end, j])
+        pose = relative_poses(record["pose"][:end, j])
         logs.append(WalkLog(name, instr, record["angles"][:end, j], record["engine"][:end, j],
                             record["command"][:end, j], pose, camera.read(pose[-1]), float(wear[j])))
     return logs
-
-
-def _start_frame(pose):
-    """Poses relative to the first one, in its frame (m, rad)."""
-    d = pose - pose[0]
-    c, s = np.cos(pose[0, 2]), np.sin(pose[0, 2])
-    return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]])
 
 
 # -- calibration and evaluation ------------------------------------------------------
@@ -315,6 +310,15 @@ def evaluate(log, direct_maps, legs, nominal=NOMINAL_LEGS):
                 direct.path(command_map, log.command, JOINT_PERIOD)[-1],
                 direct.path(engine_map, log.engine_speed, JOINT_PERIOD)[-1],
                 mbo.displacement(legs, log.angles), mbo.displacement(nominal, log.angles))
+
+
+def odometry_paths(log, direct_maps, legs):
+    """{method: the walk's odometric poses (n, 3)}: the command map (GT04), the engine-speed
+    map and MBO with ``legs``, for drawing (m, rad)."""
+    command_map, engine_map = direct_maps
+    return {"direct": direct.path(command_map, log.command, JOINT_PERIOD),
+            "direct_engine": direct.path(engine_map, log.engine_speed, JOINT_PERIOD),
+            "mbo": mbo.path(legs, log.angles)}
 
 
 def calibrate_direct(training, signal="command"):

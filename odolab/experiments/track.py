@@ -6,7 +6,8 @@
 2. **Runs**: N laps CW and N laps CCW, all cars in one world, open loop, with
    non-systematic noise (placement, floor bumps, servo jitter, Stargazer,
    gyro); the Stargazer reads each car standing at the start and at the end.
-3. **Calibration** by every method of :mod:`odolab.calibration.carlike`, and
+3. **Calibration** by every method of the ``TRACK`` family of
+   :mod:`odolab.calibration.registry`, and
    4. **evaluation** as in the paper's Tables 1–4: each run's encoder log is
    re-integrated with each method's geometry and compared with the Stargazer.
 """
@@ -17,121 +18,28 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import stats
 
-from odolab import kinematic, tracks
+from odolab import tracks
 from odolab._validate import check_positive_int, check_range
 from odolab.calibration import carlike as cal
-from odolab.robots.carlike import CarGeometry, CarLikeRobot, Steering
+from odolab.calibration.registry import TRACK
+from odolab.drive import DriveLog, drive
+from odolab.kinematics.geometry import CarGeometry
+from odolab.kinematics.odometry import in_start_frame, position_rms, wrap_angle
+from odolab.physics.world import World
+from odolab.robots.carlike import CarLikeRobot, Steering
+from odolab.robots.ideal import IdealCar, IdealWorld
 from odolab.sensors import INCREMENTS_PER_REV_CAR, Gyro, Stargazer
-from odolab.world import World
 
-SPACING = 6.0
-"""Distance (m) between the start points of cars that share a world."""
-DT = 0.01
-"""Physics time step (s) of the cars' worlds: one step per 10 ms control cycle."""
-METHODS = ("uncalibrated", "small_angle", "paper", "exact", "least_squares")
-
-
-@dataclass(frozen=True)
-class TrackNoise:
-    """Non-systematic errors of the track experiment (SI units, standard deviations).
-
-    ``placement_*``: how exactly the car is put on the start line; ``roughness``:
-    normal-load bumps of the floor; ``steer_jitter``: the servo's deadband error
-    per steering command; ``stargazer_*``: the pose sensor's repeatability;
-    ``gyro_*``: the gyro's bias and sample noise.
-    """
-
-    placement_xy: float = 0.005
-    placement_theta: float = np.radians(0.5)
-    roughness: float = 0.2
-    steer_jitter: float = 0.003
-    stargazer_xy: float = 0.001
-    stargazer_theta: float = np.radians(0.5)
-    gyro_bias: float = 0.002
-    gyro_noise: float = 0.01
-
-
-NOISE = {"default": TrackNoise(),
-         "none": TrackNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)}
-"""Named noise settings: the CLI's ``--noise none|default``."""
-
-
-def _noise(noise):
-    if isinstance(noise, TrackNoise):
-        return noise
-    if noise not in NOISE:
-        raise ValueError(f"noise must be one of {tuple(NOISE)} or a TrackNoise, got {noise!r}")
-    return NOISE[noise]
-
-
-@dataclass(frozen=True)
-class SteeringFit:
-    """The preliminary steering calibration: commands, fitted radii (m), angles (rad), the map."""
-
-    commands: np.ndarray
-    radii: np.ndarray
-    angles: np.ndarray
-    belief: Steering
-
-
-def fit_circle(xy):
-    """Least-squares circle through points (n, 2): centre (m) and radius (m)."""
-    xy = np.asarray(xy, dtype=float)
-    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 3:
-        raise ValueError(f"fit_circle needs at least three (x, y) points, got shape {xy.shape}")
-    centre0 = xy.mean(axis=0)
-    fit = optimize.least_squares(lambda p: np.hypot(*(xy - p[:2]).T) - p[2],
-                                 [*centre0, np.hypot(*(xy - centre0).T).mean()])
-    return fit.x[:2], abs(fit.x[2])
-
-
-def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-1.0, -0.5, 0.5, 1.0),
-                         speed=1.0, noise="default", seed=0):
-    """Fig. 7: drive constant-command circles and fit the command → angle map.
-
-    ``steering`` is the true servo; the result's ``belief`` is what the car's
-    computer will use.  Each car drives half a circle per command; the pose
-    sensor records it and a circle is fitted to its steady part.
-    """
-    noise = _noise(noise)
-    check_range("speed", speed, 0.05, 3.0, unit="m/s")
-    world = World(dt=DT, roughness=noise.roughness, seed=seed)
-    cars = [CarLikeRobot(world, nominal, true, steering, position=(0.0, SPACING * i))
-            for i in range(len(commands))]
-    # A reference map whose inverse returns each command for the curvature we program.
-    reference = Steering()
-    curvatures = np.tan(reference.angle(np.asarray(commands))) / nominal.wheelbase
-    programs = [(tracks.Segment("straight", np.pi / abs(k), speed, k),) for k in curvatures]   # half a circle
-    logs = tracks.drive_cars(cars, programs, steering_belief=reference,
-                             increments_per_rev=INCREMENTS_PER_REV_CAR,
-                             gyro=Gyro(world.rng, noise.gyro_bias, noise.gyro_noise))
-    sg = Stargazer(world.rng, noise.stargazer_xy, noise.stargazer_theta)
-    radii, angles = [], []
-    for log, u in zip(logs, commands):
-        _, r = fit_circle(sg.read(_steady(log))[:, :2])
-        radii.append(r)
-        angles.append(np.sign(u) * np.arctan(nominal.wheelbase / r))
-    gain, offset = np.polyfit(commands, angles, 1)
-    belief = Steering(gain=float(gain), offset=float(offset), rate=steering.rate, torque=steering.torque)
-    return SteeringFit(np.asarray(commands, float), np.array(radii), np.array(angles), belief)
-
-
-def _steady(log):
-    """Poses of a constant-command run at steady speed: moving at ≥ 90 % of its top
-    speed, past the first third of that stretch (the start transient)."""
-    v = np.hypot(*np.diff(log.pose[:, :2], axis=0).T) / np.diff(log.time)
-    moving = np.flatnonzero(v >= 0.9 * v.max())
-    return log.pose[moving[len(moving) // 3:]]
-
+from odolab.experiments.steering import DT, SPACING, SteeringFit, noise_setting, steering_calibration
 
 @dataclass(frozen=True)
 class TrackRun:
     """One lap: its direction, log, and the Stargazer's start and end readings (m, rad)."""
 
     direction: str
-    log: tracks.CarLog
+    log: DriveLog
     start: np.ndarray
     end: np.ndarray
 
@@ -140,17 +48,18 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
                radius=0.75, runs=30, speed=1.0, noise="default", seed=0, progress=False, model="physics"):
     """Drive ``runs`` laps each way (all cars in one world); return CW runs then CCW runs.
 
-    ``model="kinematic"`` drives the ideal bicycle model of :mod:`odolab.kinematic`
-    (exact steering, no slip) instead, for the benchmark.
+    ``model="kinematic"`` drives the ideal twins of :mod:`odolab.robots.ideal` (the same
+    computer; steering reached at once, no slip) instead.
     """
     if model not in ("physics", "kinematic"):
         raise ValueError(f"model must be 'physics' or 'kinematic', got {model!r}")
     check_positive_int("runs", runs, 500)
     check_range("speed", speed, 0.05, 5.0, unit="m/s")
-    noise = _noise(noise)
+    noise = noise_setting(noise)
     belief = steering if belief is None else belief
-    world = World(dt=DT, roughness=noise.roughness, seed=seed)
+    world = World(dt=DT, roughness=noise.roughness, seed=seed) if model == "physics" else IdealWorld(DT, seed)
     rng = world.rng
+    robot = CarLikeRobot if model == "physics" else IdealCar
     directions = ["cw"] * runs + ["ccw"] * runs
     cars, starts = [], []
     for i, d in enumerate(directions):
@@ -159,16 +68,10 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
         true_steer = Steering(steering.gain, steering.offset + rng.normal(0.0, 1.0) * noise.steer_jitter,
                               steering.rate, steering.torque)
         starts.append((jitter[0], SPACING * i + jitter[1], heading))
-        if model == "physics":
-            cars.append(CarLikeRobot(world, nominal, true, true_steer, position=starts[-1][:2], heading=heading))
+        cars.append(robot(world, nominal, true, true_steer, position=starts[-1][:2], heading=heading))
     programs = [tracks.stadium(straight, radius, d, speed) for d in directions]
-    gyro = Gyro(rng, noise.gyro_bias, noise.gyro_noise)
-    if model == "physics":
-        logs = tracks.drive_cars(cars, programs, steering_belief=belief, increments_per_rev=INCREMENTS_PER_REV_CAR,
-                                 gyro=gyro, progress=progress)
-    else:
-        logs = kinematic.drive_cars(nominal, true, programs, starts, increments_per_rev=INCREMENTS_PER_REV_CAR,
-                                    gyro=gyro, rng=rng)
+    logs = drive(cars, programs, increments_per_rev=INCREMENTS_PER_REV_CAR, steering_belief=belief,
+                 gyro=Gyro(rng, noise.gyro_bias, noise.gyro_noise), progress=progress)
     sg = Stargazer(rng, noise.stargazer_xy, noise.stargazer_theta)
     origin = np.array([[0.0, SPACING * i, 0.0] for i in range(len(directions))])
     starts = sg.read(np.array([log.pose[0] for log in logs])) - origin
@@ -176,25 +79,14 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     return [TrackRun(d, log, s, e) for d, log, s, e in zip(directions, logs, starts, ends)]
 
 
-def _wrap(angle):
-    return (np.asarray(angle, dtype=float) + np.pi) % (2 * np.pi) - np.pi
-
-
 def _lap(direction):
     return -2 * np.pi if direction == "cw" else 2 * np.pi
 
 
-def _canonical(run):
-    """Rotation and origin that put a run in the track frame (CCW along +x, CW along −x)."""
-    heading0 = np.pi if run.direction == "cw" else 0.0
-    return heading0 - run.start[2]
-
-
 def _to_track_frame(run, xy):
-    rot = _canonical(run)
-    c, s = np.cos(rot), np.sin(rot)
-    d = np.asarray(xy, dtype=float) - run.start[:2]
-    return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+    """Points (…, 2) in the track frame: origin at the run's start, CCW laps along +x, CW along −x."""
+    heading0 = np.pi if run.direction == "cw" else 0.0
+    return in_start_frame(xy, (*run.start[:2], run.start[2] - heading0))
 
 
 def true_turn(run, source="stargazer"):
@@ -203,7 +95,7 @@ def true_turn(run, source="stargazer"):
         return float(np.sum(run.log.gyro[:-1] * np.diff(run.log.time)))
     if source != "stargazer":
         raise ValueError(f"source must be 'stargazer' or 'gyro', got {source!r}")
-    return float(_lap(run.direction) + _wrap(run.end[2] - run.start[2] - _lap(run.direction)))
+    return float(_lap(run.direction) + wrap_angle(run.end[2] - run.start[2] - _lap(run.direction)))
 
 
 @dataclass(frozen=True)
@@ -231,7 +123,7 @@ class PoseErrors:
     @property
     def position_rmse(self):
         """Root mean square over all runs of the final position error (m)."""
-        return float(np.sqrt(np.mean(np.sum(self.position**2, axis=1))))
+        return position_rms(self.position)
 
     @property
     def orientation_rmse(self):
@@ -261,37 +153,38 @@ def pose_errors(runs, geometry):
     return PoseErrors(position, orientation, np.array([r.direction == "cw" for r in runs]))
 
 
-def calibrate_all(runs, nominal, straight, radius, orientation="stargazer"):
-    """Every method of :mod:`odolab.calibration.carlike` on the same runs; a dict by name."""
+def laps_summary(runs, nominal, straight, radius, orientation="stargazer"):
+    """The runs reduced to what the track methods fit (:class:`~odolab.calibration.carlike.Laps`).
+
+    ``orientation`` is where the true heading changes come from: the Stargazer's start and
+    end readings (``"stargazer"``) or the gyro's integral (``"gyro"``).
+    """
     cw = [r for r in runs if r.direction == "cw"]
     ccw = [r for r in runs if r.direction == "ccw"]
     if not cw or not ccw:
         raise ValueError("need at least one CW and one CCW run")
     base = pose_errors(runs, nominal)
-    theta_cw, theta_ccw = (base.mean_orientation_error(d) for d in ("cw", "ccw"))
+    theta = {d: base.mean_orientation_error(d) for d in ("cw", "ccw")}
     if orientation == "gyro":
-        theta_cw, theta_ccw = (_odometric_turn(rs, nominal) - np.mean([true_turn(r, "gyro") for r in rs])
-                               for rs in (cw, ccw))
-    total = {d: np.mean([r.log.counts[-1] - r.log.counts[0] for r in rs], axis=0)
-             for d, rs in (("cw", cw), ("ccw", ccw))}
-    turn = {d: np.mean([true_turn(r, orientation) for r in rs]) for d, rs in (("cw", cw), ("ccw", ccw))}
-    sel = base.cw
-    exact = cal.exact(total["cw"], total["ccw"], turn["cw"], turn["ccw"], INCREMENTS_PER_REV_CAR, nominal)
-    return {
-        "uncalibrated": cal.CarCalibration("uncalibrated", 1.0, 1.0, nominal),
-        "small_angle": cal.small_angle(base.position[sel].mean(0), base.position[~sel].mean(0),
-                                       straight, radius, nominal),
-        "paper": cal.paper(theta_cw, theta_ccw, radius, nominal),
-        "exact": exact,
-        "least_squares": cal.least_squares([r.log.counts for r in runs], [r.start for r in runs],
-                                           [_end_unwrapped(r) for r in runs], INCREMENTS_PER_REV_CAR,
-                                           nominal, start=(exact.E_b, exact.E_d)),
-    }
+        theta = {d: _odometric_turn(rs, nominal) - np.mean([true_turn(r, "gyro") for r in rs])
+                 for d, rs in (("cw", cw), ("ccw", ccw))}
+    by = {"cw": cw, "ccw": ccw}
+    return cal.Laps(nominal, straight, radius, INCREMENTS_PER_REV_CAR, theta,
+                    {"cw": base.position[base.cw].mean(0), "ccw": base.position[~base.cw].mean(0)},
+                    {d: np.mean([r.log.counts[-1] - r.log.counts[0] for r in rs], axis=0) for d, rs in by.items()},
+                    {d: np.mean([true_turn(r, orientation) for r in rs]) for d, rs in by.items()},
+                    [r.log.counts for r in runs], np.array([r.start for r in runs]),
+                    np.array([_end_unwrapped(r) for r in runs]))
+
+
+def calibrate_all(runs, nominal, straight, radius, orientation="stargazer"):
+    """Every method of the registry's ``TRACK`` family on the same runs; a dict by name."""
+    laps = laps_summary(runs, nominal, straight, radius, orientation)
+    return {name: entry.fit(laps) for name, entry in TRACK.items()}
 
 
 def _odometric_turn(runs, geometry):
-    sf = np.pi * np.array([geometry.right_wheel_diameter, geometry.left_wheel_diameter]) \
-        / INCREMENTS_PER_REV_CAR
+    sf = cal.rear_scale_factors(geometry, INCREMENTS_PER_REV_CAR)
     return float(np.mean([((r.log.counts[-1] - r.log.counts[0]) * sf * [1, -1]).sum() / geometry.tread
                           for r in runs]))
 
@@ -332,6 +225,13 @@ class TrackResult:
             for key, xy, th in (("stargazer", true_xy, true_th), ("before", odo_xy, odo_th)):
                 out[key][direction] = (*xy.mean(axis=0), float(np.degrees(th.mean())))
         return out
+
+    def paths(self, direction, methods=("uncalibrated", "small_angle", "exact")):
+        """Fig. 10's lines for the first run of ``direction``: its true path (n, 3) and
+        {method: the odometric path (n, 3) with that method's geometry} (m, rad)."""
+        run = next(r for r in self.runs if r.direction == direction)
+        return run.log.pose, {name: cal.odometry_path(run.log.counts, run.start, self.calibrations[name].geometry,
+                                                      INCREMENTS_PER_REV_CAR) for name in methods}
 
     def t_tests(self, a="small_angle", b="exact"):
         """Paired t-tests (scipy.stats.ttest_rel) of method ``a`` against ``b``, per direction.
@@ -378,7 +278,7 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
     check_range("radius", radius, 0.2, 50.0, unit="m")
     check_positive_int("runs", runs, 500)
     check_range("speed", speed, 0.05, 5.0, unit="m/s")
-    _noise(noise)
+    noise_setting(noise)
     if true is None:
         true = nominal.with_errors(E_b, E_d)
     truth = {"E_b": true.tread / nominal.tread, "E_d": true.right_wheel_diameter / true.left_wheel_diameter}
@@ -404,7 +304,8 @@ def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0
     ``(sizes, {"E_b": {method: residuals}, "E_d": {method: residuals}})``.
     """
     nominal = CarGeometry()
-    out = {"E_b": {m: [] for m in METHODS[1:]}, "E_d": {m: [] for m in METHODS[1:]}}
+    methods = [m for m in TRACK if m != "uncalibrated"]
+    out = {"E_b": {m: [] for m in methods}, "E_d": {m: [] for m in methods}}
     for size in sizes:
         truth = {"E_b": 1 + size, "E_d": 1 + size}
         laps = track_runs(nominal.with_errors(truth["E_b"], truth["E_d"]), nominal, straight=straight,

@@ -9,7 +9,7 @@
 * two **rear wheels** on one driven axle with an **open differential**: a DC
   motor's torque is split equally between them, whatever their speeds.
 
-All four tyres touch the floor through :class:`~odolab.robots.traction.Traction`
+All four tyres touch the floor through :class:`~odolab.physics.wheels.WheelSolver`
 (friction-limited, so the car understeers and slides when it is driven too
 fast for a curve).  Encoders count the rear wheels' rotation.
 
@@ -23,46 +23,15 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from odolab._validate import check_range
-from odolab.robots.traction import GRAVITY, ROBOT_GROUP
+from odolab._validate import Range, bounded
+from odolab.kinematics.geometry import CarGeometry
+from odolab.physics.contacts import GRAVITY, ROBOT_GROUP
+from odolab.robots.computer import CONTROL_PERIOD, Computer
+from odolab.tracks import STRAIGHT
 
 
 @dataclass(frozen=True)
-class CarGeometry:
-    """Kinematic geometry of the car (m): the paper's nominal values by default.
-
-    ``wheelbase`` L (rear to front axle), ``tread`` b (between the rear
-    wheels' contact points), rear wheel diameters.
-    """
-
-    wheelbase: float = 0.31
-    tread: float = 0.30
-    right_wheel_diameter: float = 0.1005
-    left_wheel_diameter: float = 0.1005
-
-    def __post_init__(self):
-        check_range("wheelbase", self.wheelbase, 0.05, 5.0, unit="m")
-        check_range("tread", self.tread, 0.05, 5.0, unit="m")
-        check_range("right_wheel_diameter", self.right_wheel_diameter, 0.01, 1.0, unit="m")
-        check_range("left_wheel_diameter", self.left_wheel_diameter, 0.01, 1.0, unit="m")
-
-    @property
-    def mean_wheel_diameter(self):
-        """Mean rear wheel diameter (m)."""
-        return (self.right_wheel_diameter + self.left_wheel_diameter) / 2.0
-
-    def with_errors(self, E_b=1.0, E_d=1.0):
-        """The geometry with tread × E_b and D_R/D_L = E_d, keeping the mean diameter.
-
-        ``E_b = b_true / b_nominal`` and ``E_d = D_R / D_L``, the paper's Eq. (1).
-        """
-        check_range("E_b", E_b, 0.5, 2.0, low_open=True)
-        check_range("E_d", E_d, 0.5, 2.0, low_open=True)
-        d = self.mean_wheel_diameter
-        return CarGeometry(self.wheelbase, self.tread * E_b, 2 * d * E_d / (E_d + 1), 2 * d / (E_d + 1))
-
-
-@dataclass(frozen=True)
+@bounded(gain=Range(0.0, 1.2, "rad", low_open=True), offset=Range(-0.2, 0.2, "rad"))
 class Steering:
     """The steering servo's map from command u ∈ [−1, 1] to the virtual (bicycle) angle.
 
@@ -75,10 +44,6 @@ class Steering:
     rate: float = 4.0
     torque: float = 5.0
 
-    def __post_init__(self):
-        check_range("gain", self.gain, 0.0, 1.2, low_open=True, unit="rad")
-        check_range("offset", self.offset, -0.2, 0.2, unit="rad")
-
     def angle(self, command):
         """Virtual steering angle (rad) for a command in [−1, 1]."""
         return self.gain * np.clip(command, -1.0, 1.0) + self.offset
@@ -89,6 +54,8 @@ class Steering:
 
 
 @dataclass(frozen=True)
+@bounded(mass=Range(0.2, 100.0, "kg"), stall_torque=Range(0.0, 100.0, "N·m", low_open=True),
+         free_speed=Range(1.0, 1000.0, "rad/s"))
 class CarBuild:
     """Mass, layout, tyres and motor of the model car (SI units).
 
@@ -110,11 +77,6 @@ class CarBuild:
     free_speed: float = 80.0
     throttle_rate: float = 0.5
 
-    def __post_init__(self):
-        check_range("mass", self.mass, 0.2, 100.0, unit="kg")
-        check_range("stall_torque", self.stall_torque, 0.0, 100.0, low_open=True, unit="N·m")
-        check_range("free_speed", self.free_speed, 1.0, 1000.0, unit="rad/s")
-
 
 def ackermann(delta, wheelbase, track):
     """Ackermann angles (right, left) of the front wheels for a virtual angle δ (rad)."""
@@ -123,8 +85,50 @@ def ackermann(delta, wheelbase, track):
     return np.arctan(wheelbase * k / (1 + k * track / 2)), np.arctan(wheelbase * k / (1 - k * track / 2))
 
 
+class CarComputer(Computer):
+    """The cars' computers: rear encoders, a gyro, the steering servo and an open-loop throttle.
+
+    Curvatures become steering commands through ``steering_belief``, the
+    :class:`Steering` map the computer believes in (from the preliminary
+    calibration, Fig. 7), with the nominal wheelbase: tan δ = L·κ.
+    """
+
+    def __init__(self, cars, increments_per_rev, *, steering_belief, gyro, method="midpoint"):
+        super().__init__(cars, increments_per_rev, method)
+        self.wheel_radius = self.radius.mean(1)
+        self.wheelbase = np.array([c.nominal.wheelbase for c in cars])
+        self.stall = np.array([c.build.stall_torque for c in cars])
+        self.free = np.array([c.build.free_speed for c in cars])
+        self.ramp = np.array([c.build.throttle_rate for c in cars]) * CONTROL_PERIOD
+        self.rear = -np.array([c.build.cg_ahead for c in cars])
+        self.belief, self.gyro = steering_belief, gyro
+        self.throttle = np.zeros(len(cars))
+        self.curvature = np.full(len(cars), np.nan)
+
+    def command(self, kind, remaining, sign, top, curvature):
+        changed = np.flatnonzero(curvature != self.curvature)
+        for i in changed:
+            self.robots[i].steer(self.belief.command(np.arctan(self.wheelbase[i] * curvature[i])))
+        self.curvature = curvature.copy()
+        self.motors(np.where(kind == STRAIGHT, sign * top, 0.0))
+
+    def motors(self, speed):
+        """Open-loop throttle for ``speed`` (m/s, 0 brakes); DC motor torque via open differentials."""
+        target = speed / (self.wheel_radius * self.free)
+        self.throttle = np.minimum(target, self.throttle + self.ramp)   # the ESC's soft start
+        wheels = self.solver.omega[self.wheels]
+        voltage = self.throttle - (wheels[:, 0] + wheels[:, 1]) / (2 * self.free)
+        torque = self.stall * np.clip(voltage, -1.0, 1.0)                # τ = τ_stall (u − ω/ω_free)
+        self.solver.torque[self.wheels] = (torque / 2)[:, None]
+
+    def sample(self):
+        rec = self.body_states()
+        return {**super().sample(), "pose": self.reference_pose(self.rear, rec),
+                "gyro": self.gyro.read(rec[:, 5])}
+
+
 class CarLikeRobot:
-    """A model car in a :class:`~odolab.world.World`.
+    """A model car in a :class:`~odolab.physics.world.World`.
 
     Parameters
     ----------
@@ -138,6 +142,9 @@ class CarLikeRobot:
     build : CarBuild
     """
 
+    Computer = CarComputer
+    """The car's onboard computer (one per world: it drives every car of a batch)."""
+
     def __init__(self, world, nominal=CarGeometry(), true=None, steering=Steering(),
                  position=(0.0, 0.0), heading=0.0, build=CarBuild()):
         for name, value in (("nominal", nominal), ("true", true if true is not None else nominal)):
@@ -145,6 +152,7 @@ class CarLikeRobot:
                 raise ValueError(f"{name} must be a CarGeometry, got {value!r}")
         self.world, self.nominal, self.build, self.steering = world, nominal, build, steering
         self.true = nominal if true is None else true
+        self.nominal_axle = nominal.rear_axle
         self._build_bodies(np.asarray(position, dtype=float), float(heading))
 
     def _build_bodies(self, position, heading):
@@ -159,7 +167,7 @@ class CarLikeRobot:
         front_x = t.wheelbase - b.cg_ahead
         rear_load = b.mass * GRAVITY * b.cg_ahead / t.wheelbase / 2
         front_load = b.mass * GRAVITY / 2 - rear_load
-        traction = self.world.traction
+        solver = self.world.wheels
         self.front, self.servos = [], []
         for side in (-1.0, 1.0):                        # right, left
             kingpin = pymunk.Vec2d(front_x, side * t.tread / 2)
@@ -173,11 +181,11 @@ class CarLikeRobot:
             self.world.space.add(wheel, pin, servo)
             self.front.append(wheel)
             self.servos.append(servo)
-            traction.add_wheel(self.chassis, tuple(kingpin), (1.0, 0.0), 0.5 * t.mean_wheel_diameter,
+            solver.add_wheel(self.chassis, tuple(kingpin), (1.0, 0.0), 0.5 * t.mean_wheel_diameter,
                                5e-5, front_load, b.rolling_resistance * front_load * 0.05,
                                axis_body=wheel)
         self.wheels = tuple(
-            traction.add_wheel(self.chassis, (-b.cg_ahead, side * t.tread / 2), (1.0, 0.0), d / 2,
+            solver.add_wheel(self.chassis, (-b.cg_ahead, side * t.tread / 2), (1.0, 0.0), d / 2,
                                b.spin_inertia, rear_load, b.rolling_resistance * rear_load * d / 2)
             for side, d in ((-1.0, t.right_wheel_diameter), (1.0, t.left_wheel_diameter)))
 

@@ -3,7 +3,8 @@
 The chassis is one pymunk body (the two drive wheels are mounted on it on
 fixed axles, so they share its planar motion); a caster is a second body on a
 swivel (:class:`pymunk.PivotJoint`) that trails behind its pivot.  All three
-wheels touch the floor through :class:`~odolab.robots.traction.Traction`.
+wheels touch the floor through :class:`~odolab.physics.wheels.WheelSolver`.
+Its onboard computer, :class:`DiffDriveComputer`, is here too.
 
 Frames: the chassis frame has x forward and y to the left, its origin at the
 centre of mass.  The *reference point* of the robot, where the paper's pen is
@@ -17,12 +18,20 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from odolab._validate import check_range
-from odolab.errors import DiffDriveGeometry
-from odolab.robots.traction import ROBOT_GROUP, static_loads
+from odolab._validate import Range, bounded
+from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.physics.contacts import ROBOT_GROUP, static_loads
+from odolab.robots.computer import CONTROL_PERIOD, Computer
+from odolab.tracks import STRAIGHT, TURN
+
+_CREEP = {STRAIGHT: 0.002, TURN: 0.005}
+"""Slowest speed of the approach to a segment's end (m/s, rad/s): it never stalls short."""
 
 
 @dataclass(frozen=True)
+@bounded(mass=Range(0.5, 500.0, "kg"), motor_torque=Range(0.0, 1000.0, "N·m", low_open=True),
+         motor_acceleration=Range(0.0, 1000.0, "rad/s²", low_open=True),
+         spin_inertia=Range(0.0, 10.0, "kg·m²", low_open=True))
 class DiffDriveBuild:
     """Mass and layout of the physical robot (SI units).
 
@@ -50,26 +59,43 @@ class DiffDriveBuild:
     motor_acceleration: float = 20.0
     motor_position_gain: float = 20.0
 
-    def __post_init__(self):
-        check_range("mass", self.mass, 0.5, 500.0, unit="kg")
-        check_range("motor_torque", self.motor_torque, 0.0, 1000.0, low_open=True, unit="N·m")
-        check_range("motor_acceleration", self.motor_acceleration, 0.0, 1000.0,
-                    low_open=True, unit="rad/s²")
-        check_range("spin_inertia", self.spin_inertia, 0.0, 10.0, low_open=True, unit="kg·m²")
 
+class DiffDriveComputer(Computer):
+    """The differential drives' computers: speed ramps and a braking approach to each target.
 
-def ramp_motors(traction, wheels, target, max_step):
-    """Move the motor references ``traction.omega_ref[wheels]`` toward ``target``.
-
-    ``target`` and ``max_step`` are wheel rates (rad/s); each reference moves by
-    at most ``max_step``: the motor's acceleration ramp over one control cycle.
+    Between segments the wheel-rate references follow the motors' acceleration
+    ramp, and each segment ends on the approach law v = √(2·a·remaining), so the
+    robot lands on its odometric target without overshoot.  The wheel rates come
+    from the nominal geometry: Eqs. (3)–(4) of the TwinCAT paper.
     """
-    ref = traction.omega_ref[wheels]
-    traction.omega_ref[wheels] = ref + np.clip(target - ref, -max_step, max_step)
+
+    def __init__(self, robots, increments_per_rev, method="midpoint"):
+        super().__init__(robots, increments_per_rev, method)
+        acceleration = np.array([r.build.motor_acceleration for r in robots])    # rad/s² at the wheel
+        self.ramp = acceleration * CONTROL_PERIOD
+        self.decel = 0.5 * acceleration * self.radius.min(1)                    # m/s², with a margin
+        self.axle = np.array([r.build.axle_ahead for r in robots])
+
+    def command(self, kind, remaining, sign, top, curvature):
+        straight, turn = kind == STRAIGHT, kind == TURN
+        decel = np.where(turn, self.decel / (self.base / 2), self.decel)
+        creep = np.where(turn, _CREEP[TURN], _CREEP[STRAIGHT])
+        approach = np.sqrt(2 * decel * np.maximum(remaining, 0.0))              # v = √(2·a·remaining)
+        speed = np.minimum(np.maximum(approach, creep), np.maximum(top, creep))
+        v, half = sign * speed, self.base / 2
+        right = np.where(turn, v * half, v * (1 + curvature * half))   # Eq. (3), m/s
+        left = np.where(turn, -v * half, v * (1 - curvature * half))   # Eq. (4)
+        moving = (straight | turn)[:, None]
+        target = np.stack([right, left], axis=1) * moving / self.radius
+        ref = self.solver.omega_ref[self.wheels]
+        self.solver.omega_ref[self.wheels] = ref + np.clip(target - ref, -self.ramp[:, None], self.ramp[:, None])
+
+    def sample(self):
+        return {**super().sample(), "pose": self.reference_pose(self.axle)}
 
 
 class DiffDriveRobot:
-    """A differential-drive robot in a :class:`~odolab.world.World`.
+    """A differential-drive robot in a :class:`~odolab.physics.world.World`.
 
     Parameters
     ----------
@@ -90,6 +116,9 @@ class DiffDriveRobot:
         Start angle of the caster's swivel relative to trailing straight (rad).
     """
 
+    Computer = DiffDriveComputer
+    """The robot's onboard computer (one per world: it drives every robot of a batch)."""
+
     def __init__(self, world, nominal=DiffDriveGeometry(), true=None, position=(0.0, 0.0),
                  heading=0.0, build=DiffDriveBuild(), caster_angle=0.0):
         if not isinstance(nominal, DiffDriveGeometry):
@@ -98,6 +127,7 @@ class DiffDriveRobot:
         if not isinstance(true, DiffDriveGeometry):
             raise ValueError(f"true must be a DiffDriveGeometry, got {true!r}")
         self.world, self.nominal, self.true, self.build = world, nominal, true, build
+        self.nominal_axle = nominal
         self._place_bodies(np.asarray(position, dtype=float), float(heading), caster_angle)
         self._add_wheels()
 
@@ -126,12 +156,12 @@ class DiffDriveRobot:
         contacts = [(axle_x, -t.wheel_base / 2), (axle_x, t.wheel_base / 2),
                     (-b.caster_behind - b.caster_trail, 0.0)]
         loads = static_loads(b.mass + b.caster_mass, contacts)
-        traction = self.world.traction
+        solver = self.world.wheels
         self.wheels = tuple(
-            traction.add_wheel(self.chassis, contacts[i], (1.0, 0.0), d / 2, b.spin_inertia,
+            solver.add_wheel(self.chassis, contacts[i], (1.0, 0.0), d / 2, b.spin_inertia,
                                loads[i], b.motor_torque, b.motor_position_gain)
             for i, d in enumerate((t.right_wheel_diameter, t.left_wheel_diameter)))
-        self.caster_wheel = traction.add_wheel(
+        self.caster_wheel = solver.add_wheel(
             self.caster, (0.0, 0.0), (1.0, 0.0), b.caster_radius, 1e-5, loads[2],
             b.caster_rolling_resistance * loads[2] * b.caster_radius)
         self.loads = loads
@@ -139,4 +169,4 @@ class DiffDriveRobot:
     # -- truth ------------------------------------------------------------------
     def wheel_angles(self):
         """True rotation angles of the (right, left) wheels since the start (rad)."""
-        return self.world.traction.phi[list(self.wheels)].copy()
+        return self.world.wheels.phi[list(self.wheels)].copy()

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
-from odolab.legs import NOMINAL_LEGS, PAIRS, joint_angles
+from odolab.kinematics.geometry import NOMINAL_LEGS
+from odolab.kinematics.legs import PAIRS, joint_angles
 
 LIMITS = (0.35, 0.25, np.radians(200.0))
 """Largest |forward| (m/s), |sideways| (m/s) and |turn| (rad/s) command of the gait."""

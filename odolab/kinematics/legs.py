@@ -21,11 +21,9 @@ Everything is vectorised: joint angles of shape (..., 4, 3) give paws of shape
 """
 from __future__ import annotations
 
-from dataclasses import astuple, dataclass, fields
-
 import numpy as np
 
-from odolab._validate import check_finite, check_range
+from odolab.kinematics.geometry import N_PARAMETERS, LegGeometry
 
 LEGS = ("FL", "FR", "HL", "HR")
 """Leg order of every (..., 4, ...) array: fore-left, fore-right, hind-left, hind-right."""
@@ -35,77 +33,6 @@ _FORE = np.array([True, True, False, False])
 _SIDE = np.array([1.0, -1.0, 1.0, -1.0])          # +1 left, -1 right (mirror in y)
 
 
-@dataclass(frozen=True)
-class LegGeometry:
-    """The parameterised triangle model (He & Chen §3.1), lengths in m, angles in rad.
-
-    The paper lists: rotator positions (six parameters: fore and hind x, y, z,
-    mirrored left/right), fore and hind upper-leg lengths L1 and widths L3,
-    fore and hind lower-leg lengths L2, and the zero corrections of rotator,
-    abductor and knee (its "rotation angle correction of the knee" is, in this
-    leg, the same additive knee offset, so the two are one parameter here):
-    15 parameters in all, in the order of :meth:`to_vector`.
-    """
-
-    hip_fore: tuple = (0.065, 0.0625, 0.0)
-    """Fore-left rotator in the body frame (x forward, y left, z up) (m)."""
-    hip_hind: tuple = (-0.065, 0.0625, 0.0)
-    """Hind-left rotator in the body frame (m)."""
-    upper: tuple = (0.0695, 0.0695)
-    """Upper-leg length L1, fore and hind (m)."""
-    width: tuple = (0.009, 0.009)
-    """Upper-leg width L3 (the knee's forward offset), fore and hind (m)."""
-    lower: tuple = (0.0714, 0.0765)
-    """Lower-leg length L2, fore and hind (m)."""
-    zero: tuple = (0.0, 0.0, 0.0)
-    """Zero corrections of rotator, abductor and knee, added to every reading (rad)."""
-
-    def __post_init__(self):
-        for f, size in zip(fields(self), (3, 3, 2, 2, 2, 3)):
-            value = getattr(self, f.name)
-            if np.shape(value) != (size,):
-                raise ValueError(f"{f.name} must hold {size} numbers, got {value!r}")
-            object.__setattr__(self, f.name, tuple(check_finite(f.name, v) for v in value))
-        for name, low, high in (("upper", 0.02, 0.2), ("width", -0.05, 0.05), ("lower", 0.02, 0.2)):
-            for v in getattr(self, name):
-                check_range(name, v, low, high, unit="m")
-        for v in self.zero:
-            check_range("zero", v, -0.5, 0.5, unit="rad")
-
-    def to_vector(self):
-        """The 15 parameters as one array (m and rad)."""
-        return np.concatenate([np.asarray(v, dtype=float) for v in astuple(self)])
-
-    @classmethod
-    def from_vector(cls, p):
-        """Inverse of :meth:`to_vector`."""
-        p = np.asarray(p, dtype=float)
-        if p.shape != (N_PARAMETERS,):
-            raise ValueError(f"a leg model has {N_PARAMETERS} parameters, got shape {p.shape}")
-        return cls(tuple(p[0:3]), tuple(p[3:6]), tuple(p[6:8]), tuple(p[8:10]),
-                   tuple(p[10:12]), tuple(p[12:15]))
-
-    def perturbed(self, upper=0.0, lower=0.0, zero=(0.0, 0.0, 0.0), hip=(0.0, 0.0, 0.0)):
-        """A copy with errors added: segment lengths scaled by (1 + ``upper``/``lower``)
-        on every leg, joint ``zero`` offsets (rad) and a ``hip`` offset (m) of every rotator."""
-        check_range("upper", upper, -0.3, 0.3)
-        check_range("lower", lower, -0.3, 0.3)
-        hip = np.asarray(hip, dtype=float)
-        return LegGeometry(tuple(np.add(self.hip_fore, hip)), tuple(np.add(self.hip_hind, hip)),
-                           tuple(np.multiply(self.upper, 1 + upper)), self.width,
-                           tuple(np.multiply(self.lower, 1 + lower)),
-                           tuple(np.add(self.zero, zero)))
-
-
-PARAMETER_NAMES = (
-    "hip fore x", "hip fore y", "hip fore z", "hip hind x", "hip hind y", "hip hind z",
-    "L1 fore", "L1 hind", "L3 fore", "L3 hind", "L2 fore", "L2 hind",
-    "zero rotator", "zero abductor", "zero knee",
-)
-"""Names of the :meth:`LegGeometry.to_vector` entries, in order."""
-N_PARAMETERS = len(PARAMETER_NAMES)
-NOMINAL_LEGS = LegGeometry()
-"""The nominal (data-sheet) leg geometry, close to the AIBO ERS-7's."""
 
 
 def _per_leg(p):

@@ -7,9 +7,10 @@ contact can transmit (μ·N).  The world owns
 * one :class:`pymunk.Space` stepped with a fixed time step ``dt`` (s),
 * the floor: a default μ and rectangular :class:`FloorPatch` regions with their own μ,
 * one seeded :class:`numpy.random.Generator` that every noise source draws from,
-* the :class:`~odolab.robots.traction.Traction` solver that turns wheel/floor
-  contacts into friction-limited impulses on the pymunk bodies (and, once a
-  quadruped is added, the legs' solver that does the same for paws).
+* its bodies as one :class:`~odolab.physics.bodies.BodyBatch` (read and written in one call),
+* the :class:`~odolab.physics.wheels.WheelSolver` that turns wheel/floor contacts
+  into friction-limited impulses on the pymunk bodies (and, once a quadruped is
+  added, the :class:`~odolab.physics.paws.PawSolver` that does the same for paws).
 """
 from __future__ import annotations
 
@@ -18,8 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from odolab._validate import check_finite, check_range
-from odolab.robots.traction import Traction
+from odolab._validate import check_finite, check_range, check_seed
+from odolab.physics.bodies import BodyBatch
+from odolab.physics.wheels import WheelSolver
+
 
 @dataclass(frozen=True)
 class FloorPatch:
@@ -68,8 +71,7 @@ class World:
         check_range("dt", dt, 0.0, 0.02, low_open=True)
         check_range("mu", mu, 0.0, 2.0, low_open=True)
         check_range("roughness", roughness, 0.0, 0.5)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        check_seed(seed)
         self.dt = float(dt)
         self.mu = float(mu)
         self.patches = tuple(patches)
@@ -83,10 +85,11 @@ class World:
         self.space = pymunk.Space()
         self.space.gravity = (0.0, 0.0)
         self.time = 0.0
-        self.traction = Traction(self)
-        self.solvers = [self.traction]
+        self.bodies = BodyBatch(self.space)
+        self.wheels = WheelSolver(self)
+        self.solvers = [self.wheels]
         """Contact solvers stepped in order: each has ``apply(dt)`` before and
-        ``integrate(dt)`` after pymunk's step (the wheels' traction, the legs' solver)."""
+        ``integrate(dt)`` after pymunk's step (the wheels', then the paws')."""
 
     def friction_at(self, xy):
         """Friction coefficient μ of the floor at points ``xy`` (array (n, 2), m)."""

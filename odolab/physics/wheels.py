@@ -41,22 +41,17 @@ Bodies are read and written with :mod:`pymunk.batch`, one call each per step.
 from __future__ import annotations
 
 import numpy as np
-import pymunk.batch as pb
 
-GRAVITY = 9.81
-"""Standard gravity (m/s²): it presses the wheels onto the floor."""
-ROBOT_GROUP = 1
-"""Collision group of every robot shape: robots never collide with each other."""
+from odolab.physics.bodies import batch_order
+from odolab.physics.contacts import friction_circle, friction_force
 
-_F = pb.BodyFields
-_READ = _F.POSITION | _F.ANGLE | _F.VELOCITY | _F.ANGULAR_VELOCITY
-_WRITE = _F.VELOCITY | _F.ANGULAR_VELOCITY
 _ITERATIONS = 1
 """Jacobi sweeps per step; with warm starting, enough for one rigid chassis."""
 MAX_LAG = 0.02
 """Largest lag (rad at the wheel) of a position-tracking motor before it loses steps."""
 
-class Traction:
+
+class WheelSolver:
     """Every wheel/floor contact of one :class:`~odolab.world.World`.
 
     Wheels are added with :meth:`add_wheel`; a robot sets :attr:`omega_ref`
@@ -78,8 +73,6 @@ class Traction:
         self._warm_contact = np.zeros((0, 2))    # last step's (rolling, sideways) impulses (N·s)
         self._warm_motor = np.zeros(0)
         self._dirty = False
-        self._read_buf = pb.Buffer()
-        self._write_buf = pb.Buffer()
 
     def add_wheel(self, body, anchor, axis, radius, spin_inertia, load, tau_max, position_gain=0.0,
                   axis_body=None):
@@ -150,9 +143,7 @@ class Traction:
         self._dirty = False
 
     def _read(self):
-        self._read_buf.clear()
-        pb.get_space_bodies(self.world.space, _READ, self._read_buf)
-        return np.frombuffer(self._read_buf.float_buf(), dtype=np.float64).reshape(-1, 6)
+        return self.world.bodies.read()
 
     def apply(self, dt):
         """Solve the contact and motor impulses of one step and apply them."""
@@ -169,8 +160,7 @@ class Traction:
         self._carry_steered_wheels(u, rows.offset)
         self.omega[:] = rows.omega
         self._warm_contact, self._warm_motor = rows.p, rows.p_motor
-        self._write_buf.set_float_buf(u.ravel())
-        pb.set_space_bodies(self.world.space, _WRITE, self._write_buf)
+        self.world.bodies.write(u)
 
     def body_states(self, rows=None):
         """States of every body — or of the rows ``rows`` — as an array (n, 6): angle, x, y, vx, vy, ω."""
@@ -203,28 +193,6 @@ class Traction:
             kingpin = chassis[:, 0] + 1j * (chassis[:, 1] + chassis[:, 2] * offset[steered])
             u[self._axis_body[steered], :2] = kingpin.view(float).reshape(-1, 2)
 
-
-def batch_order(space):
-    """{body id: row} of the records :mod:`pymunk.batch` reads and writes for ``space``."""
-    ids = pb.Buffer()
-    pb.get_space_bodies(space, _F.BODY_ID, ids)
-    return {bid: i for i, bid in enumerate(memoryview(ids.int_buf()).cast("P"))}
-
-
-def static_loads(mass, points, g=GRAVITY):
-    """Normal loads (N) of three contacts that carry a body at rest.
-
-    ``points`` are the three contact points (m) relative to the centre of mass;
-    the loads balance the weight ``mass·g`` and its moments about both axes.
-    """
-    pts = np.asarray(points, dtype=float)
-    if pts.shape != (3, 2):
-        raise ValueError(f"points must be three (x, y) contact points, got shape {pts.shape}")
-    a = np.vstack([np.ones(3), pts[:, 0], pts[:, 1]])
-    loads = np.linalg.solve(a, [mass * g, 0.0, 0.0])
-    if np.any(loads <= 0):
-        raise ValueError(f"the centre of mass lies outside the contact triangle (loads {loads} N)")
-    return loads
 
 class _StaticRows:
     """Per-wheel constants of the solver, gathered once per build."""
@@ -264,44 +232,38 @@ class _Rows:
         self.static = c
         self.body, self.inv_m, self.radius = c.body, c.inv_m, c.radius
         self.spin, self.inv_spin, self.r_inv_spin = c.spin, c.inv_spin, c.r_inv_spin
-        turn = np.exp(1j * rec[:, 0])                          # every body's rotation
-        self.offset = turn[c.body] * c.anchor                 # contact − body position (m)
-        rolling = turn[c.axis_body] * c.axis                  # rolling direction (unit)
-        moment = np.conj(self.offset) * rolling
+        turn = np.exp(1j * rec[:, 0])                          # e^{iθ}: every body's rotation
+        self.offset = turn[c.body] * c.anchor                 # r = e^{iθ}·anchor: contact − body (m)
+        rolling = turn[c.axis_body] * c.axis                  # n = e^{iθ}·axis: rolling direction
+        moment = np.conj(self.offset) * rolling               # conj(r)·n = r·n + i (r×n)
         jac = np.empty((len(c.body), 2, 3))
-        jac[:, 0, 0], jac[:, 0, 1], jac[:, 0, 2] = rolling.real, rolling.imag, moment.imag
-        jac[:, 1, 0], jac[:, 1, 1], jac[:, 1, 2] = -rolling.imag, rolling.real, moment.real
+        jac[:, 0, 0], jac[:, 0, 1], jac[:, 0, 2] = rolling.real, rolling.imag, moment.imag   # v·n + ω (r×n)
+        jac[:, 1, 0], jac[:, 1, 1], jac[:, 1, 2] = -rolling.imag, rolling.real, moment.real  # v·(i n) + ω (r·n)
         self.jac = jac
         arm = moment.view(float).reshape(-1, 2)[:, ::-1]      # lever arms of the rolling, sideways rows
-        k = c.split_inv_mass[:, None] + c.split_inv_moment[:, None] * arm * arm   # chassis side of each row
+        k = c.split_inv_mass[:, None] + c.split_inv_moment[:, None] * arm * arm   # K = n_b/m + n_b·arm²/I
         self.inv_k_held = 1.0 / k                              # wheel held by its motor
-        k[:, 0] += c.r2_inv_spin
+        k[:, 0] += c.r2_inv_spin                               # + r_w²/I_w: the wheel's spin too
         self.inv_k_free = 1.0 / k                              # wheel turning freely
-        load = c.load
-        if world.roughness > 0.0:
-            load = load * np.maximum(1.0 + world.roughness * world.rng.standard_normal(len(load)), 0.0)
-        mu = world.mu
-        if world.patches:
-            contact = (rec[:, 1] + 1j * rec[:, 2])[c.body] + self.offset
-            mu = world.friction_at(contact.view(float).reshape(-1, 2))
-        self.limit = mu * load * dt
+        contact = (rec[:, 1] + 1j * rec[:, 2])[c.body] + self.offset    # contact points (m)
+        self.limit = friction_force(world, c.load, contact.view(float).reshape(-1, 2)) * dt  # μ·N·dt
         self.motor_limit = c.tau_max * dt
-        self.omega_ref = traction.omega_ref + c.position_gain * (traction.phi_ref - traction.phi)
-        self.omega = traction.omega + traction.torque * dt * self.inv_spin
+        self.omega_ref = traction.omega_ref + c.position_gain * (traction.phi_ref - traction.phi)  # ω_ref + k_p (φ_ref − φ)
+        self.omega = traction.omega + traction.torque * dt * self.inv_spin    # ω + τ·dt / I_w
         self.rim = np.zeros((len(c.body), 2))                  # target (rolling, sideways) speed
         # warm start: begin from last step's impulses, within this step's limits
-        self.p_motor = np.minimum(np.maximum(traction._warm_motor, -self.motor_limit), self.motor_limit)
-        self.p = _friction_circle(traction._warm_contact, self.limit)
+        self.p_motor = np.clip(traction._warm_motor, -self.motor_limit, self.motor_limit)    # |P_m| ≤ τ_max·dt
+        self.p = friction_circle(traction._warm_contact, self.limit)          # |P| ≤ μ·N·dt
 
     def warm_start(self, u):
         """Apply the warm-start impulses to the body velocities ``u`` and the spin rates."""
-        self.omega += (self.p_motor - self.p[:, 0] * self.radius) * self.inv_spin
+        self.omega += (self.p_motor - self.p[:, 0] * self.radius) * self.inv_spin   # Δω = (P_m − r_w P_l) / I_w
         self._push(u, self.p)
 
     def _push(self, u, impulse):
         """Add every wheel's contact impulses (n, 2) to its body's velocity in ``u``."""
         c = self.static
-        du = (impulse[:, None, :] @ self.jac)[:, 0, :] * self.inv_m
+        du = (impulse[:, None, :] @ self.jac)[:, 0, :] * self.inv_m   # Δu = M⁻¹ Jᵀ P
         u[c.carriers] += np.add.reduceat(du[c.by_body], c.group_starts)
 
     def solve(self, u):
@@ -313,20 +275,15 @@ class _Rows:
         rate, then, where that would need more than the torque limit, with the
         motor's torque clamped and the wheel turning freely.
         """
-        speed = (self.jac @ u[self.body][:, :, None])[:, :, 0]   # contact speeds: rolling, sideways
+        speed = (self.jac @ u[self.body][:, :, None])[:, :, 0]   # J u: contact speeds, rolling and sideways
         self.rim[:, 0] = self.radius * self.omega_ref
-        held = _friction_circle(self.p - (speed - self.rim) * self.inv_k_held, self.limit)
-        pm = self.p_motor + self.spin * (self.omega_ref - self.omega) + self.radius * (held[:, 0] - self.p[:, 0])
-        pm_clamped = np.minimum(np.maximum(pm, -self.motor_limit), self.motor_limit)
+        held = friction_circle(self.p - (speed - self.rim) * self.inv_k_held, self.limit)  # P − (Ju − rim)/K
+        pm = self.p_motor + self.spin * (self.omega_ref - self.omega) + self.radius * (held[:, 0] - self.p[:, 0])  # I_w Δω + r_w ΔP_l
+        pm_clamped = np.clip(pm, -self.motor_limit, self.motor_limit)
         self.rim[:, 0] = self.radius * (self.omega + (pm_clamped - self.p_motor) * self.inv_spin)
-        free = _friction_circle(self.p - (speed - self.rim) * self.inv_k_free, self.limit)
+        free = friction_circle(self.p - (speed - self.rim) * self.inv_k_free, self.limit)
         p = np.where((pm_clamped != pm)[:, None], free, held)
         dp = p - self.p
         self._push(u, dp)
         self.omega = self.omega + (pm_clamped - self.p_motor) * self.inv_spin - dp[:, 0] * self.r_inv_spin
         self.p, self.p_motor = p, pm_clamped
-
-
-def _friction_circle(p, limit):
-    """Scale accumulated contact impulses (n, 2) back onto the friction circle μ·N·dt."""
-    return p * (limit / np.maximum(np.hypot(p[:, 0], p[:, 1]), limit + 1e-300))[:, None]

@@ -23,7 +23,7 @@ BASE_URL = f"https://raw.githubusercontent.com/sousarbarb/optiodom/{COMMIT}/data
 
 def registry():
     """{relative path: SHA-256} of every file the kit knows."""
-    text = resources.files("odolab").joinpath("optiodom_registry.txt").read_text()
+    text = resources.files("odolab.recordings").joinpath("registry.txt").read_text()
     return dict(line.split() for line in text.splitlines() if line.strip())
 
 

@@ -13,11 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from odolab._validate import check_finite
-from odolab.errors import DiffDriveGeometry
-from odolab.exercises import Check
+from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.course.exercises import Check
 from odolab.experiments.diffdrive import run_tests, square_errors
 from odolab.experiments.track import steering_calibration, track_runs
-from odolab.robots.carlike import CarGeometry, Steering
+from odolab.kinematics.geometry import CarGeometry
+from odolab.robots.carlike import Steering
 
 KINDS = ("diffdrive", "carlike")
 TOLERANCES = {"diffdrive": {"right_wheel_diameter": 0.002, "left_wheel_diameter": 0.002, "wheel_base": 0.003},

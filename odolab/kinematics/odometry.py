@@ -165,3 +165,42 @@ def _body_moves(dx, dy, dtheta):
     mean = heading - dtheta / 2
     c, s = np.cos(mean), np.sin(mean)
     return c * dx - s * dy, s * dx + c * dy, heading
+
+
+# -- helpers every experiment and calibration shares ---------------------------------------
+
+def wrap_angle(angle):
+    """Angles (rad, any shape) wrapped into [−π, π).
+
+    >>> float(wrap_angle(3 * np.pi / 2)), float(wrap_angle(-np.pi))
+    (-1.5707963267948966, -3.141592653589793)
+    """
+    return (np.asarray(angle, dtype=float) + np.pi) % (2 * np.pi) - np.pi
+
+
+def in_start_frame(points, start):
+    """Points (..., 2) (m) seen from the pose ``start`` (x, y, θ): moved to its origin and
+    turned into its frame (x along its heading).
+
+    >>> in_start_frame([1.0, 2.0], (1.0, 0.0, np.pi / 2)).round(12)
+    array([2., 0.])
+    """
+    d = np.asarray(points, dtype=float) - np.asarray(start[:2], dtype=float)
+    c, s = np.cos(start[2]), np.sin(start[2])
+    return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+
+def relative_poses(poses):
+    """Poses (n, 3) relative to the first one, in its frame (m, m, rad)."""
+    poses = np.asarray(poses, dtype=float)
+    return np.column_stack([in_start_frame(poses[:, :2], poses[0]), poses[:, 2] - poses[0, 2]])
+
+
+def position_rms(errors):
+    """Root mean square length (m) of position errors (n, 2): √(mean(Δx² + Δy²)).
+
+    >>> position_rms([[3.0, 4.0], [0.0, 0.0]])
+    3.5355339059327378
+    """
+    errors = np.asarray(errors, dtype=float)
+    return float(np.sqrt(np.mean(np.sum(errors**2, axis=-1))))

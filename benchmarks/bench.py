@@ -2,9 +2,13 @@
 
 Wall-clock seconds depend on the machine and on what else it does; the ratios
 measured in the same run are what to compare between runs: the physics
-protocols against the same protocols on the ideal kinematic models of
-:mod:`odolab.kinematic` (``over_kinematic``: the cost of real contacts), and the
-simulation's step rate against bare pymunk stepping of the same bodies.
+protocols against the same protocols on the ideal kinematic twins of
+:mod:`odolab.robots.ideal`, driven by the same computers (``over_kinematic``: the
+cost of the physics alone), and the simulation's step rate against bare pymunk
+stepping of the same bodies.
+
+It measures the source checkout it lies in (its notebooks too), so it lives
+beside the package, not in it; ``odolab bench`` runs it from there.
 """
 from __future__ import annotations
 
@@ -12,14 +16,18 @@ import time
 from pathlib import Path
 
 from odolab import tracks
+from odolab.drive import drive
+from odolab.robots.computer import CONTROL_PERIOD
 from odolab.experiments import quadruped as quad
 from odolab.experiments.diffdrive import line_spin_protocol
 from odolab.experiments.track import DT, track_protocol, track_runs
-from odolab.errors import DiffDriveGeometry, DiffDriveErrors
-from odolab.robots.carlike import CarGeometry, CarLikeRobot
+from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.errors import DiffDriveErrors
+from odolab.kinematics.geometry import CarGeometry
+from odolab.robots.carlike import CarLikeRobot
 from odolab.robots.diffdrive import DiffDriveRobot
 from odolab.robots.quadruped import Quadruped
-from odolab.world import World
+from odolab.physics.world import World
 
 REPEAT = 3
 """The fast figures are the best of this many runs (timeit's convention: the least disturbed
@@ -46,7 +54,7 @@ def _bare_pymunk(world, steps):
 def _car_steps(runs):
     """Robot-steps per second of the car's 30 + 30 laps, and the same bodies in bare pymunk."""
     laps, seconds = _timed(track_runs, CarGeometry().with_errors(1.0351, 1.0426), runs=runs)
-    steps = len(laps[0].log.time) * int(round(tracks.CONTROL_PERIOD / DT))
+    steps = len(laps[0].log.time) * int(round(CONTROL_PERIOD / DT))
     world = World(dt=DT)
     for i in range(2 * runs):
         CarLikeRobot(world, position=(0.0, 6.0 * i))
@@ -57,7 +65,7 @@ def _diffdrive_steps(robots=9, seconds_simulated=20.0):
     world = World(dt=0.01)
     fleet = [DiffDriveRobot(world, position=(0.0, 3.0 * i)) for i in range(robots)]
     programs = [tracks.line(seconds_simulated * 0.05, 0.05)] * robots
-    logs, seconds = _timed(tracks.drive, fleet, programs, increments_per_rev=20480)
+    logs, seconds = _timed(drive, fleet, programs, increments_per_rev=20480)
     steps = len(logs[0].time)
     bare_world = World(dt=0.01)
     for i in range(robots):
@@ -93,7 +101,7 @@ def _widget_interaction():
 
     import matplotlib
     import matplotlib.pyplot as plt
-    from odolab.widgets import TrackApp
+    from odolab.course.widgets import TrackApp
     backend = matplotlib.get_backend()
     plt.switch_backend("agg")
     try:

@@ -1,8 +1,8 @@
 """Calibrating recorded robots (OptiOdom logs, or the simulator's exports).
 
-Every method returns a :class:`LogCalibration` with the geometry it found and
-the root mean square over the runs of the final position error before and
-after.  Methods (``METHODS``):
+Every method is a function ``fit_<name>(dataset, runs)`` that returns the
+:class:`LogGeometry` it found (the registry, :mod:`odolab.calibration.registry`,
+lists them; :mod:`odolab.experiments.recorded` runs them, on all runs or held out):
 
 ``umbmark``        Borenstein & Feng's square formulas (:mod:`~odolab.calibration.umbmark`);
 ``jung_chung``     the orientation-error method for a differential drive: the final
@@ -21,13 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from odolab import odometry
 from odolab.calibration import twincat
 from odolab.calibration.carlike import solve_headings
 from odolab.calibration.umbmark import umbmark
-from odolab.errors import DiffDriveGeometry
+from odolab.kinematics import odometry
+from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
+from odolab.kinematics.odometry import in_start_frame, position_rms
 
-METHODS = ("umbmark", "jung_chung", "line_spin", "least_squares")
 HEADING_SCALE = 1.0
 """Metres of position residual that one radian of heading residual weighs in least squares."""
 END_WEIGHT = 10.0
@@ -48,28 +48,6 @@ class LogGeometry:
     steering_offset: float = 0.0
 
 
-@dataclass(frozen=True)
-class LogCalibration:
-    """A method's result on a dataset."""
-
-    method: str
-    nominal: LogGeometry
-    geometry: LogGeometry
-    final_pos_rms_before: float
-    final_pos_rms_after: float
-
-    @property
-    def E_b(self):
-        """Wheel base found / nominal."""
-        return self.geometry.wheel_base / self.nominal.wheel_base
-
-    @property
-    def E_d(self):
-        """D_R / D_L found (None for a single traction wheel)."""
-        d = self.geometry.wheel_diameters
-        return d[0] / d[1] if len(d) == 2 else None
-
-
 def nominal_geometry(metadata):
     """The geometry a dataset's metadata states."""
     return LogGeometry(tuple(metadata.wheel_diameters), metadata.wheel_base, metadata.steering_offset)
@@ -79,9 +57,9 @@ def displacements(run, metadata, geometry):
     """Per-sample (δx, δθ) of a run's odometry with ``geometry`` (m, rad)."""
     inc = run.odometry_input[1:]
     if metadata.robot == "diff":
-        d = np.pi * np.asarray(geometry.wheel_diameters) * inc / metadata.increments_per_rev
+        d = scale_factor(geometry.wheel_diameters, metadata.increments_per_rev) * inc      # Eq. (14)
         return odometry.increments(d[:, 0], d[:, 1], geometry.wheel_base)
-    ds = np.pi * geometry.wheel_diameters[0] * inc[:, 0] / metadata.increments_per_rev
+    ds = scale_factor(geometry.wheel_diameters[0], metadata.increments_per_rev) * inc[:, 0]
     steer = inc[:, 1] + geometry.steering_offset
     return ds * np.cos(steer), ds * np.sin(steer) / geometry.wheel_base
 
@@ -94,26 +72,22 @@ def dead_reckon(run, metadata, geometry):
 
 def final_errors(runs, metadata, geometry):
     """True − odometric final positions (n, 2), in each run's start frame (m)."""
-    out = []
-    for run in runs:
-        end = run.pose[-1, :2] - dead_reckon(run, metadata, geometry)[-1, :2]
-        c, s = np.cos(run.pose[0, 2]), np.sin(run.pose[0, 2])
-        out.append([c * end[0] + s * end[1], -s * end[0] + c * end[1]])
-    return np.array(out)
+    return np.array([in_start_frame(run.pose[-1, :2] - dead_reckon(run, metadata, geometry)[-1, :2],
+                                    (0.0, 0.0, run.pose[0, 2])) for run in runs])
 
 
 def final_pos_rms(runs, metadata, geometry):
     """Root mean square over ``runs`` of the final position error (m)."""
-    return float(np.sqrt(np.mean(np.sum(final_errors(runs, metadata, geometry) ** 2, axis=1))))
+    return position_rms(final_errors(runs, metadata, geometry))
 
 
 def _true_turn(run):
     return float(np.unwrap(run.pose[:, 2])[-1] - run.pose[0, 2])
 
 
-def _umbmark(dataset, runs):
-    side = _side(dataset)
-    cw, ccw = _halves(runs, dataset.path)
+def fit_umbmark(dataset, runs):
+    side = square_side(dataset)
+    cw, ccw = halves(runs, dataset.path)
     m = dataset.metadata
     nominal = DiffDriveGeometry(*m.wheel_diameters, m.wheel_base)
     g = umbmark(final_errors(cw, m, nominal_geometry(m)), final_errors(ccw, m, nominal_geometry(m)),
@@ -121,9 +95,9 @@ def _umbmark(dataset, runs):
     return LogGeometry((g.right_wheel_diameter, g.left_wheel_diameter), g.wheel_base)
 
 
-def _jung_chung(dataset, runs):
-    _side(dataset)
-    cw, ccw = _halves(runs, dataset.path)
+def fit_jung_chung(dataset, runs):
+    square_side(dataset)
+    cw, ccw = halves(runs, dataset.path)
     m = dataset.metadata
     totals = [np.mean([r.odometry_input[1:].sum(axis=0) for r in rs], axis=0) for rs in (cw, ccw)]
     turns = [np.mean([_true_turn(r) for r in rs]) for rs in (cw, ccw)]
@@ -131,7 +105,7 @@ def _jung_chung(dataset, runs):
     return LogGeometry((d_r, d_l), b)
 
 
-def _line_spin(dataset, runs):
+def fit_line_spin(dataset, runs):
     m = dataset.metadata
     nominal = nominal_geometry(m)
     lines = [r for r in runs if abs(_true_turn(r)) < 0.5]
@@ -149,7 +123,7 @@ def _line_spin(dataset, runs):
     return LogGeometry(scaled.wheel_diameters, twincat.corrected_wheel_base(nominal.wheel_base, error))
 
 
-def _least_squares(dataset, runs, every=10):
+def fit_least_squares(dataset, runs, every=10):
     m = dataset.metadata
     nominal = nominal_geometry(m)
     k = len(nominal.wheel_diameters)
@@ -178,91 +152,15 @@ def _least_squares(dataset, runs, every=10):
     return geometry(fit.x)
 
 
-_SOLVERS = {"umbmark": _umbmark, "jung_chung": _jung_chung, "line_spin": _line_spin,
-            "least_squares": _least_squares}
-
-
-def _halves(runs, path):
+def halves(runs, path):
+    """A square dataset's CW runs and CCW runs (the first and the second half of ``runs``)."""
     if len(runs) % 2 or not runs:
         raise ValueError(f"{path}: a square needs as many CW runs as CCW runs, got {len(runs)} runs")
     return runs[: len(runs) // 2], runs[len(runs) // 2:]
 
 
-def _side(dataset):
+def square_side(dataset):
+    """The side (m) of a dataset's square path; a ValueError for any other path."""
     if dataset.metadata.side is None:
         raise ValueError(f"{dataset.path}: this method needs a square path (metadata field L)")
     return dataset.metadata.side
-
-
-def calibrate(dataset, method="least_squares", runs=None):
-    """Calibrate ``dataset`` (a :class:`~odolab.logs.Dataset`) with ``method`` on ``runs``."""
-    if method not in _SOLVERS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    if method in ("umbmark", "jung_chung", "line_spin") and dataset.metadata.robot != "diff":
-        raise ValueError(f"{dataset.path}: {method} is for a differential drive; use least_squares")
-    runs = tuple(dataset.runs if runs is None else runs)
-    m = dataset.metadata
-    geometry = _SOLVERS[method](dataset, runs)
-    return LogCalibration(method, nominal_geometry(m), geometry, final_pos_rms(runs, m, nominal_geometry(m)),
-                          final_pos_rms(runs, m, geometry))
-
-
-def held_out_errors(dataset, method="least_squares"):
-    """Final position errors (n, 2) (m) of every run, each predicted by a fit it was not part of.
-
-    Square paths of a differential drive hold out one CW/CCW pair at a time (UMBmark
-    needs both directions), any other path one run at a time.  Returns the errors
-    with the nominal geometry and with the held-out fits, in the order of the folds.
-    """
-    runs = dataset.runs
-    square = dataset.metadata.side is not None and dataset.metadata.robot == "diff"
-    half = len(runs) // 2
-    folds = [(i, i + half) for i in range(half)] if square else [(i,) for i in range(len(runs))]
-    before, after = [], []
-    m = dataset.metadata
-    for fold in folds:
-        train = tuple(r for j, r in enumerate(runs) if j not in fold)
-        test = [runs[j] for j in fold]
-        g = _SOLVERS[method](dataset, train)
-        before.append(final_errors(test, m, nominal_geometry(m)))
-        after.append(final_errors(test, m, g))
-    return np.vstack(before), np.vstack(after)
-
-
-def _rms(errors):
-    return float(np.sqrt(np.mean(np.sum(np.asarray(errors) ** 2, axis=1))))
-
-
-def cross_validate(dataset, method="least_squares"):
-    """Held-out final position RMS (m) before and after, over all held-out runs
-    (:func:`held_out_errors`)."""
-    before, after = held_out_errors(dataset, method)
-    return _rms(before), _rms(after)
-
-
-@dataclass(frozen=True)
-class HeldOutComparison:
-    """Methods compared on held-out runs of several datasets.
-
-    ``errors[method][dataset name]`` are the held-out final position errors (n, 2) (m).
-    """
-
-    errors: dict
-
-    def rms(self, method, dataset=None):
-        """Held-out final position RMS (m) of ``method``: on one dataset, or pooled over all runs."""
-        per = self.errors[method]
-        return _rms(per[dataset] if dataset is not None else np.vstack(list(per.values())))
-
-    def paired_test(self, a="least_squares", b="umbmark"):
-        """Wilcoxon signed-rank test (scipy.stats.wilcoxon) of the per-run error magnitudes
-        of ``a`` against ``b``, pooled over the datasets; returns (statistic, p)."""
-        from scipy import stats
-        ea, eb = (np.hypot(*np.vstack(list(self.errors[m].values())).T) for m in (a, b))
-        res = stats.wilcoxon(ea, eb)
-        return float(res.statistic), float(res.pvalue)
-
-
-def compare_held_out(datasets, methods=("umbmark", "least_squares")):
-    """:func:`held_out_errors` of each method on each dataset, as a :class:`HeldOutComparison`."""
-    return HeldOutComparison({m: {d.name: held_out_errors(d, m)[1] for d in datasets} for m in methods})

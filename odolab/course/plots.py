@@ -9,8 +9,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from odolab.calibration.carlike import odometry_path
-from odolab.sensors import INCREMENTS_PER_REV_CAR
+from odolab.calibration.registry import TRACK
 
 COLORS = {
     "true": "#000000",          # black: what really happened (the pen line)
@@ -101,10 +100,8 @@ def integrator_errors(ax, speed, yaw_rate, cycle_times, errors):
     return ax
 
 
-METHOD_COLORS = {"uncalibrated": COLORS["odometry"], "small_angle": COLORS["cw"],
-                 "paper": COLORS["paper"], "exact": COLORS["calibrated"],
-                 "least_squares": COLORS["ccw"]}
-"""One colour per calibration method, the same in every car-lab figure."""
+METHOD_COLORS = {name: entry.color for name, entry in TRACK.items()}
+"""One colour per calibration method (the registry's), the same in every car-lab figure."""
 
 
 def final_position_clouds(ax, result, direction, methods=("uncalibrated", "small_angle", "exact")):
@@ -123,17 +120,15 @@ def final_position_clouds(ax, result, direction, methods=("uncalibrated", "small
     return ax
 
 
-def track_paths(ax, result, direction, methods=("uncalibrated", "small_angle", "exact")):
-    """Fig. 10: the first run of a direction, true path and odometry of each method (m)."""
-    run = next(r for r in result.runs if r.direction == direction)
-    ax.plot(run.log.pose[:, 0], run.log.pose[:, 1], color=COLORS["true"], lw=2, label="true path")
-    for name in methods:
-        path = odometry_path(run.log.counts, run.start, result.calibrations[name].geometry,
-                             INCREMENTS_PER_REV_CAR)
+def track_paths(ax, true_path, paths, title=""):
+    """Fig. 10: a lap's true path and each method's odometry ({method: poses (n, 3)}, m)
+    (:meth:`~odolab.experiments.track.TrackResult.paths` gives them)."""
+    ax.plot(true_path[:, 0], true_path[:, 1], color=COLORS["true"], lw=2, label="true path")
+    for name, path in paths.items():
         ax.plot(path[:, 0], path[:, 1], color=METHOD_COLORS[name], lw=1.4, ls="--", label=name)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{direction.upper()}: odometry by method")
+    ax.set_title(title)
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(loc="best", fontsize="small")
     return ax
@@ -150,13 +145,12 @@ def sweep(ax, sizes, residuals, quantity="E_b"):
     return ax
 
 
-def log_paths(ax, run, metadata, geometries):
-    """A recorded run: the ground truth and the odometry of each named geometry (m)."""
-    from odolab.calibration.logs import dead_reckon
-    ax.plot(run.pose[:, 0], run.pose[:, 1], color=COLORS["true"], lw=2, label="ground truth")
+def log_paths(ax, truth, paths):
+    """A recorded run: its ground truth (n, 3) and the odometry of each named path ({label: (n, 3)}, m)
+    (:func:`~odolab.experiments.recorded.odometry_paths` gives them)."""
+    ax.plot(truth[:, 0], truth[:, 1], color=COLORS["true"], lw=2, label="ground truth")
     styles = (COLORS["odometry"], COLORS["calibrated"], COLORS["ccw"], COLORS["cw"], COLORS["paper"])
-    for (label, geometry), color in zip(geometries.items(), styles):
-        path = dead_reckon(run, metadata, geometry)
+    for (label, path), color in zip(paths.items(), styles):
         ax.plot(path[:, 0], path[:, 1], color=color, lw=1.4, ls="--", label=label)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -180,7 +174,8 @@ def gait_diagram(ax, angles, legs=None, dt=None, seconds=2.0):
     The lower diagonal pair is the support pair of §4; its phases are shaded
     grey for (FL, HR) and white for (FR, HL).
     """
-    from odolab.legs import LEGS, NOMINAL_LEGS, paw_positions, support_pair
+    from odolab.kinematics.legs import LEGS, paw_positions, support_pair
+    from odolab.kinematics.geometry import NOMINAL_LEGS
     from odolab.sensors import JOINT_PERIOD
     legs = NOMINAL_LEGS if legs is None else legs
     dt = JOINT_PERIOD if dt is None else dt
@@ -199,15 +194,10 @@ def gait_diagram(ax, angles, legs=None, dt=None, seconds=2.0):
     return ax
 
 
-def walk_paths(ax, log, direct_maps, legs):
-    """A walk seen from above (m): the true path and each method's odometry."""
-    from odolab.calibration import direct, mbo
-    from odolab.sensors import JOINT_PERIOD
-    command_map, engine_map = direct_maps
+def walk_paths(ax, log, paths):
+    """A walk seen from above (m): the true path, each method's odometry ({method: poses (n, 3)},
+    :func:`~odolab.experiments.quadruped.odometry_paths` gives them) and the camera's reading."""
     ax.plot(log.pose[:, 0], log.pose[:, 1], color=COLORS["true"], lw=2.2, label="true path")
-    paths = {"direct": direct.path(command_map, log.command, JOINT_PERIOD),
-             "direct_engine": direct.path(engine_map, log.engine_speed, JOINT_PERIOD),
-             "mbo": mbo.path(legs, log.angles)}
     for name, p in paths.items():
         ax.plot(p[:, 0], p[:, 1], color=QUADRUPED_COLORS[name], lw=1.5, ls="--", label=QUADRUPED_LABELS[name])
     ax.plot(*log.measured[:2], marker="x", color=COLORS["true"], ms=9, ls="none", label="camera reading")
@@ -262,7 +252,8 @@ def footprints(ax, log, legs=None, seconds=3.0):
     thin arcs.  The trunk is outlined at the start and at the end.
     """
     from matplotlib.patches import Polygon
-    from odolab.legs import LEGS, NOMINAL_LEGS, PAIRS, paw_positions, support_pair
+    from odolab.kinematics.legs import LEGS, PAIRS, paw_positions, support_pair
+    from odolab.kinematics.geometry import NOMINAL_LEGS
     from odolab.sensors import JOINT_PERIOD
     legs = NOMINAL_LEGS if legs is None else legs
     n = min(len(log.angles), int(round(seconds / JOINT_PERIOD)) + 1)

@@ -12,11 +12,14 @@ import ipywidgets as w
 import matplotlib.pyplot as plt
 import numpy as np
 
-from odolab import plots, tables, tracks
-from odolab.errors import DiffDriveErrors, DiffDriveGeometry
+from odolab.course import plots, tables
+from odolab import tracks
+from odolab.errors import DiffDriveErrors
+from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import drive_once
 from odolab.experiments.track import steering_calibration, track_protocol
-from odolab.robots.carlike import CarGeometry, Steering
+from odolab.kinematics.geometry import CarGeometry
+from odolab.robots.carlike import Steering
 
 _STYLE = {"description_width": "11em"}
 _LAYOUT = w.Layout(width="30em")
@@ -174,5 +177,5 @@ class TrackApp(_App):
         fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
         plots.final_position_clouds(ax[0], self.result, "cw")
         plots.final_position_clouds(ax[1], self.result, "ccw")
-        plots.track_paths(ax[2], self.result, "ccw")
+        plots.track_paths(ax[2], *self.result.paths("ccw"), title="CCW: odometry by method")
         plt.show()

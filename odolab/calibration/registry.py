@@ -1,0 +1,57 @@
+"""Every calibration method, in one table per family: a new method is a function and one line here.
+
+Experiments run every method of a family on the same data, plots colour them,
+and the command line offers them, all from these tables; the common tests
+(``tests/test_calibration_common.py``) check every entry.
+
+* :data:`TRACK`: the car paper's family, fitted to the laps of the stadium track
+  (``fit(laps)`` with a :class:`~odolab.calibration.carlike.Laps`);
+* :data:`RECORDED`: methods for recorded runs of a real (or exported) robot
+  (``fit(dataset, runs)`` returning a :class:`~odolab.calibration.recorded.LogGeometry`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from odolab.calibration import carlike, recorded
+
+
+@dataclass(frozen=True)
+class Method:
+    """A registered method: its fit function, a label for tables and legends, a colour.
+
+    ``diff_only`` marks a method that needs a differential drive (two driven wheels).
+    """
+
+    fit: Callable
+    label: str
+    color: str
+    diff_only: bool = False
+
+
+# Okabe–Ito colours (safe for colour-blind readers), the same for a method in every figure.
+TRACK = {
+    "uncalibrated": Method(carlike.fit_uncalibrated, "uncalibrated (nominal)", "#E69F00"),
+    "small_angle": Method(carlike.fit_small_angle, "position errors, small angle", "#D55E00"),
+    "paper": Method(carlike.fit_paper, "orientation errors, Eqs. (8)–(9)", "#CC79A7"),
+    "exact": Method(carlike.fit_exact, "orientation errors, exact inversion", "#0072B2"),
+    "least_squares": Method(carlike.fit_least_squares, "least squares on final poses", "#009E73"),
+}
+"""The car paper's family: fit(laps) -> Calibration."""
+
+RECORDED = {
+    "umbmark": Method(recorded.fit_umbmark, "UMBmark (Borenstein & Feng)", "#D55E00", diff_only=True),
+    "jung_chung": Method(recorded.fit_jung_chung, "orientation errors, exact inversion", "#CC79A7",
+                         diff_only=True),
+    "line_spin": Method(recorded.fit_line_spin, "line and spin, Eqs. (15)–(16)", "#56B4E9", diff_only=True),
+    "least_squares": Method(recorded.fit_least_squares, "least squares on the whole runs", "#009E73"),
+}
+"""Methods for recorded runs: fit(dataset, runs) -> LogGeometry."""
+
+
+def method(family, name):
+    """The registered method ``name`` of ``family`` (a table above); a ValueError naming the choices."""
+    if name not in family:
+        raise ValueError(f"method must be one of {tuple(family)}, got {name!r}")
+    return family[name]

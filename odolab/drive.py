@@ -1,0 +1,144 @@
+"""The one segment loop: drive programs → each robot's computer → its robot → the logs.
+
+:func:`drive` runs any mix of programs (:mod:`odolab.tracks`) on many robots of one
+world at once (independent trials in one space, or in one ideal kinematic world
+of :mod:`odolab.robots.ideal`).  Every control cycle the robots' computer reads
+its sensors and says how far each robot went *by its odometry*; a segment ends
+when that odometric amount is done, whatever the wheels really did; then the
+computer commands the next cycle and the log records what it saw (encoder
+counts, odometric pose, gyro) next to the truth.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from odolab.robots.computer import CONTROL_PERIOD
+from odolab.tracks import KINDS, PAUSE, STRAIGHT, TURN
+
+
+@dataclass(frozen=True)
+class DriveLog:
+    """What one robot did during a program, sampled every control cycle.
+
+    ``time`` (n,) in s; ``counts`` (n, 2) encoder increments (right, left);
+    ``odometry`` (n, 3) the computer's pose (m, m, rad); ``pose`` (n, 3) the true
+    pose of the robot's reference point (the axle midpoint, where the pen is; a
+    car's rear axle midpoint); ``gyro`` (n,) yaw-rate samples (rad/s) of a robot
+    that has a gyro, else None.
+    """
+
+    time: np.ndarray
+    counts: np.ndarray
+    odometry: np.ndarray
+    pose: np.ndarray
+    gyro: np.ndarray | None = None
+
+
+class _Programs:
+    """The programs of K robots as tables (K, segments), and where each robot is in its own."""
+
+    def __init__(self, programs):
+        n = max(len(p) for p in programs)
+        self.kind = np.full((len(programs), n + 1), PAUSE)
+        self.amount, self.speed, self.curvature = (np.zeros((len(programs), n + 1)) for _ in range(3))
+        for i, program in enumerate(programs):
+            for j, seg in enumerate(program):
+                self.kind[i, j], self.amount[i, j], self.speed[i, j], self.curvature[i, j] = (
+                    KINDS[seg.kind], seg.amount, seg.speed, seg.curvature)
+        self.length = np.array([len(p) for p in programs])
+        self.sign = np.where(self.amount < 0, -1.0, 1.0)
+        self.k = np.arange(len(programs))
+        self.seg = np.zeros(len(programs), dtype=int)
+        self.done = np.zeros(len(programs))
+        self.remaining = np.abs(self.amount[:, 0])
+
+    def running(self):
+        return bool(np.any(self.seg < self.length))
+
+    def advance(self, distance, turn):
+        """Count this cycle's signed odometric progress; move on where a segment is done."""
+        k, seg = self.k, self.seg
+        kind = self.kind[k, seg]
+        self.done += np.where(kind == STRAIGHT, distance, np.where(kind == TURN, turn, CONTROL_PERIOD))
+        remaining = np.abs(self.amount[k, seg]) - self.sign[k, seg] * self.done
+        finished = (remaining <= 0.0) & (seg < self.length)
+        seg += finished
+        self.done[finished] = 0.0
+        self.remaining = np.where(finished, np.abs(self.amount[k, seg]), remaining)
+
+    def current(self):
+        """kind, remaining, sign, top speed and curvature of every robot's current segment."""
+        k, seg = self.k, self.seg
+        return (self.kind[k, seg], self.remaining, self.sign[k, seg], self.speed[k, seg],
+                self.curvature[k, seg])
+
+
+def drive(robots, programs, *, increments_per_rev, progress=False, **computer_options):
+    """Drive ``robots`` (of one world, all of one class) through ``programs`` (one each).
+
+    Parameters
+    ----------
+    robots : sequence
+        Robots of one world; their class names the computer that drives them
+        (``type(robot).Computer``).
+    programs : sequence of tuple of Segment
+        One drive program per robot (see :mod:`odolab.tracks`).
+    increments_per_rev : int
+        Encoder increments per wheel revolution.
+    progress : bool
+        Show a progress bar over simulated time.
+    **computer_options
+        Passed to the computer: ``method`` (the odometry rule), and for a car
+        ``steering_belief`` and ``gyro``.
+
+    Returns
+    -------
+    list of DriveLog
+        One per robot, in order.
+    """
+    if len(robots) != len(programs) or not robots:
+        raise ValueError(f"need one program per robot, got {len(robots)} robots "
+                         f"and {len(programs)} programs")
+    world = robots[0].world
+    computer = type(robots[0]).Computer(robots, increments_per_rev, **computer_options)
+    table = _Programs(programs)
+    time, samples = [], []
+
+    def cycle(t):
+        if not table.running():
+            return False
+        table.advance(*computer.read())
+        computer.command(*table.current())
+        time.append(t)
+        samples.append(computer.sample())
+        return True
+
+    _control_loop(world, _time_limit(programs), progress, cycle)
+    arrays = {name: np.array([s[name] for s in samples]) for name in samples[0]}
+    return [DriveLog(np.array(time), **{name: a[:, i] for name, a in arrays.items()})
+            for i in range(len(robots))]
+
+
+def _time_limit(programs):
+    """Simulated seconds after which a run is declared stuck."""
+    return 2.0 * max(sum(s.duration() for s in p) for p in programs) + 30.0
+
+
+def _control_loop(world, limit, progress, cycle):
+    """Call ``cycle(t)`` every control period and step the world, until it returns False.
+
+    ``t`` is the simulated time since the start (s); a progress bar over
+    simulated time is shown if ``progress``; past ``limit`` s it raises.
+    """
+    substeps = max(1, int(round(CONTROL_PERIOD / world.dt)))
+    bar = tqdm(total=round(limit / 2), unit="sim s", disable=not progress, leave=False)
+    t0 = world.time
+    while cycle(world.time - t0):
+        world.step(substeps)
+        bar.update(min(1, round(world.time - t0) - bar.n))
+        if world.time - t0 > limit:
+            raise RuntimeError(f"the programs did not finish within {limit:.0f} s of simulated time")
+    bar.close()

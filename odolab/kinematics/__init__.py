@@ -1,0 +1,1 @@
+"""Kinematics: every robot's geometry, the odometry update rules and their shared helpers, the legs."""

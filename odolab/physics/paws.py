@@ -1,0 +1,185 @@
+"""Joint servos and paw/floor contacts of every quadruped of a world, solved at once.
+
+Each step, for every quadruped (see :mod:`odolab.robots.quadruped`):
+
+1. the robots' walking engine (:attr:`PawSolver.engine`, set by the robots) gives joint targets;
+2. each joint's servo moves toward its target at a rate ``gain·error``, capped at
+   the servo's top speed (both scaled by the servo's ``wear``);
+3. the paws that touch the floor (the lower diagonal pair, plus any paw level
+   with it, so all four when standing) each carry an equal share of the weight;
+4. for every paw on the floor, the solver finds the horizontal impulse that would
+   keep the paw still on the floor while the leg moves it relative to the trunk.
+   That impulse pushes the trunk and is bounded twice: by friction (μ·N·dt:
+   beyond it the paw **slips**) and by what the leg's servos can push
+   (``servo_force``·dt: beyond it the leg **yields** and its joints lag).
+
+Projected Jacobi with mass splitting over the paws (as :mod:`odolab.physics.wheels`
+solves wheels), vectorised over every paw of every quadruped.  Vectors are 2D
+(x, y) arrays here: a paw's offset r from the trunk's centre and its impulse p.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from odolab.kinematics.legs import forward_kinematics, support_pair
+from odolab.physics.bodies import batch_order
+from odolab.physics.contacts import GRAVITY, friction_circle, friction_force
+
+_ITERATIONS = 3
+"""Jacobi sweeps per step."""
+_EPS = 1e-6
+"""Finite-difference step of the legs' Jacobian (rad)."""
+
+
+class PawSolver:
+    """Joint servos and paw/floor contacts of every quadruped in one world."""
+
+    def __init__(self, world):
+        self.world = world
+        self.robots = []
+        self.q = np.zeros((0, 4, 3))
+        self.q_dot = np.zeros((0, 4, 3))
+        self.contact = np.zeros((0, 4), dtype=bool)
+        self.slip = np.zeros((0, 4))
+        self.engine = None
+        """The walking engine of the world's quadrupeds (set by the first robot): an object with
+        ``add()``, ``targets()`` and ``step(dt)``, the last two giving joint targets (R, 4, 3) (rad)."""
+        self._warm = np.zeros((0, 4, 2))
+        self._dirty = False
+
+    @classmethod
+    def of(cls, world):
+        """The world's leg solver, created and registered on first use."""
+        for solver in world.solvers:
+            if isinstance(solver, cls):
+                return solver
+        solver = cls(world)
+        world.solvers.append(solver)
+        return solver
+
+    def add(self, robot):
+        """Register ``robot`` standing on its neutral stance; return its index."""
+        self.robots.append(robot)
+        self.engine.add()
+        q0 = self.engine.targets()[-1:]
+        self.q = np.concatenate([self.q, q0])
+        self.q_dot = np.concatenate([self.q_dot, np.zeros((1, 4, 3))])
+        self.contact = np.concatenate([self.contact, np.ones((1, 4), dtype=bool)])
+        self.slip = np.concatenate([self.slip, np.zeros((1, 4))])
+        self._warm = np.concatenate([self._warm, np.zeros((1, 4, 2))])
+        self._dirty = True
+        return len(self.robots) - 1
+
+    def _build(self):
+        """Map trunks to batch records and freeze the per-robot constants."""
+        order = batch_order(self.world.space)
+        self._body = np.array([order[r.trunk.id] for r in self.robots], dtype=np.intp)
+        self._n_bodies = len(order)
+        self._rows = np.array([r.legs.to_vector() for r in self.robots])
+        b = [r.build for r in self.robots]
+        wear = np.array([r.wear for r in self.robots])
+        self._gain = (np.array([x.servo_gain for x in b]) * wear)[:, None, None]
+        self._rate = (np.array([x.servo_rate for x in b]) * wear)[:, None, None]
+        self._force = np.array([x.servo_force for x in b])[:, None]
+        self._tolerance = np.array([x.contact_tolerance for x in b])[:, None]
+        self._weight = np.array([x.mass for x in b]) * GRAVITY
+        self._inv_mass = 1.0 / np.array([r.trunk.mass for r in self.robots])
+        self._inv_moment = 1.0 / np.array([r.trunk.moment for r in self.robots])
+        self._dirty = False
+
+    def apply(self, dt):
+        """Servo commands, contacts and the trunk impulses of one step."""
+        if not self.robots:
+            return
+        if self._dirty:
+            self._build()
+        rec = self.world.bodies.read().copy()
+        q_dot = np.clip(self._gain * (self.engine.step(dt) - self.q), -self._rate, self._rate)
+        paws = forward_kinematics(self._rows, self.q)
+        jac = self._jacobian(paws)
+        u_cmd = np.einsum("rlij,rlj->rli", jac, q_dot)                  # body frame, m/s
+        self.contact = self._contacts(paws)
+        body = rec[self._body]
+        c, s = np.cos(body[:, 0])[:, None], np.sin(body[:, 0])[:, None]
+        r = _rotate(paws[..., :2], c, s)
+        u_world = _rotate(u_cmd, c, s)
+        vel, om, yielded = self._solve(body, r, u_world, dt)
+        u_actual = np.where(yielded[..., None], -(vel[:, None] + _cross(om, r)), u_world)
+        du = _rotate(u_actual - u_world, c, -s)                          # back to body frame
+        self.q_dot = q_dot + np.where(self.contact[..., None], _solve_rows(jac, du), 0.0)
+        rec[self._body, 3:5], rec[self._body, 5] = vel, om
+        self.world.bodies.write(rec[:, 3:6])
+
+    def integrate(self, dt):
+        """Move the joints by one step of their rates."""
+        self.q = self.q + self.q_dot * dt
+
+    def _jacobian(self, paws):
+        """d(paw x, y)/d(joint angles) of every leg, (R, 4, 2, 3), by forward differences
+        from the paws (R, 4, 3) at the current angles."""
+        cols = []
+        for j in range(3):
+            step = np.zeros(3)
+            step[j] = _EPS
+            cols.append((forward_kinematics(self._rows, self.q + step)[..., :2] - paws[..., :2]) / _EPS)
+        return np.stack(cols, axis=-1)
+
+    def _contacts(self, paws):
+        """Paws on the floor: the support pair and any paw level with it."""
+        pair = support_pair(paws)
+        legs = np.where(pair[:, None] == 0, [0, 3], [1, 2])
+        z_support = np.take_along_axis(paws[..., 2], legs, axis=1).mean(axis=1, keepdims=True)
+        return paws[..., 2] <= z_support + self._tolerance
+
+    def _solve(self, body, r, u_world, dt):
+        """Projected Jacobi over the paws on the floor, each paw seeing its share of the trunk
+        (mass splitting); returns trunk velocities and yield flags."""
+        world = self.world
+        n_contact = self.contact.sum(axis=1, keepdims=True)
+        load = np.where(self.contact, self._weight[:, None] / n_contact, 0.0)   # N = m·g / paws down
+        friction = friction_force(world, load, body[:, None, 1:3] + r)           # μ·N at each paw
+        limit = np.minimum(friction, self._force) * dt * self.contact
+        im, ii = self._inv_mass[:, None] * n_contact, self._inv_moment[:, None] * n_contact  # mass splitting
+        kxx = im + ii * r[..., 1] ** 2                 # K = n/m·I₂ + n/I·(r⊥ r⊥ᵀ), r⊥ = (−r_y, r_x)
+        kyy = im + ii * r[..., 0] ** 2
+        kxy = -ii * r[..., 0] * r[..., 1]
+        det = kxx * kyy - kxy * kxy
+        vel, om = body[:, 3:5].copy(), body[:, 5].copy()
+        impulse = friction_circle(self._warm * self.contact[..., None], limit)
+        vel, om = _push(vel, om, r, impulse, self._inv_mass, self._inv_moment)
+        for _ in range(_ITERATIONS):
+            g = vel[:, None] + _cross(om, r) + u_world   # paw speed over the floor: v + ω×r + u_leg
+            gx, gy = g[..., 0], g[..., 1]
+            dp = -np.stack([kyy * gx - kxy * gy, kxx * gy - kxy * gx], axis=-1) / det[..., None]  # −K⁻¹ g
+            new = friction_circle(impulse + dp, limit)
+            vel, om = _push(vel, om, r, new - impulse, self._inv_mass, self._inv_moment)
+            impulse = new
+        self._warm = impulse
+        saturated = np.hypot(impulse[..., 0], impulse[..., 1]) >= limit * (1 - 1e-9)
+        yielded = self.contact & saturated & (self._force < friction)
+        ground = vel[:, None] + _cross(om, r) + u_world
+        self.slip = np.where(self.contact & ~yielded, np.hypot(ground[..., 0], ground[..., 1]), 0.0)
+        return vel, om, yielded
+
+
+def _rotate(v, c, s):
+    """Rotate 2D vectors (..., 2) by the angle whose cos and sin are c, s (broadcast)."""
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def _cross(om, r):
+    """ω × r for a rate ω (R,) and offsets r (R, ..., 2)."""
+    om = om.reshape(om.shape + (1,) * (r.ndim - 2))
+    return np.stack([-om * r[..., 1], om * r[..., 0]], axis=-1)
+
+
+def _push(vel, om, r, p, inv_mass, inv_moment):
+    """Apply the impulses p (R, 4, 2) of every paw at offsets r (R, 4, 2) to trunk velocities."""
+    return (vel + p.sum(axis=1) * inv_mass[:, None],                                  # Δv = Σp / m
+            om + (r[..., 0] * p[..., 1] - r[..., 1] * p[..., 0]).sum(axis=1) * inv_moment)  # Δω = Σ r×p / I
+
+
+def _solve_rows(jac, du):
+    """Smallest joint-rate change (R, 4, 3) with jac · Δq̇ = du: the pseudo-inverse of each 2×3 Jacobian."""
+    jjt = np.einsum("rlij,rlkj->rlik", jac, jac)
+    return np.einsum("rlji,rlj->rli", jac, np.linalg.solve(jjt, du[..., None])[..., 0])
