@@ -17,17 +17,16 @@ from pathlib import Path
 
 from odolab import tracks
 from odolab.drive import drive
-from odolab.robots.computer import CONTROL_PERIOD
+from odolab.errors import DiffDriveErrors
 from odolab.experiments import quadruped as quad
 from odolab.experiments.diffdrive import line_spin_protocol
 from odolab.experiments.track import DT, track_protocol, track_runs
-from odolab.kinematics.geometry import DiffDriveGeometry
-from odolab.errors import DiffDriveErrors
-from odolab.kinematics.geometry import CarGeometry
+from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
+from odolab.physics.world import World
 from odolab.robots.carlike import CarLikeRobot
+from odolab.robots.computer import CONTROL_PERIOD
 from odolab.robots.diffdrive import DiffDriveRobot
 from odolab.robots.quadruped import Quadruped
-from odolab.physics.world import World
 
 REPEAT = 3
 """The fast figures are the best of this many runs (timeit's convention: the least disturbed
@@ -101,6 +100,7 @@ def _widget_interaction():
 
     import matplotlib
     import matplotlib.pyplot as plt
+
     from odolab.course.widgets import TrackApp
     backend = matplotlib.get_backend()
     plt.switch_backend("agg")

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from odolab._validate import Range, bounded
 from odolab.kinematics.geometry import DiffDriveGeometry
 
-
 _RELATIVE = Range(-0.2, 0.2)
 
 

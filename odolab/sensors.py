@@ -16,6 +16,7 @@ import numpy as np
 
 from odolab._validate import check_positive_int, check_range
 from odolab.errors import MeasurementNoise
+from odolab.kinematics.odometry import wrap_angle
 
 INCREMENTS_PER_REV_TWINCAT = 20480
 """Encoder increments per *wheel* revolution that make the paper's scale factor
@@ -124,7 +125,7 @@ class Protractor:
     def measure(self, rotation, commanded):
         """Rotation (rad) as read, for a true ``rotation`` and the ``commanded`` one (rad)."""
         rotation = np.asarray(rotation, dtype=float)
-        residual = (rotation - commanded + np.pi) % (2 * np.pi) - np.pi
+        residual = wrap_angle(rotation - commanded)
         read = _read_scale(residual, self.noise.protractor_sigma,
                            self.noise.protractor_resolution, self._rng)
         return commanded + read

@@ -1,17 +1,18 @@
 """The car-like lab: physics, steering calibration, and the four calibration methods."""
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from odolab import tracks
 from odolab.calibration import carlike as cal
 from odolab.drive import drive
-from odolab.robots.computer import CONTROL_PERIOD
-from odolab.experiments.track import (calibrate_all, pose_errors, steering_calibration, track_protocol, track_runs)
+from odolab.experiments.track import calibrate_all, pose_errors, steering_calibration, track_protocol, track_runs
 from odolab.kinematics.geometry import CarGeometry
-from odolab.robots.carlike import CarLikeRobot, Steering
-from odolab.sensors import Gyro
 from odolab.physics.world import World
+from odolab.robots.carlike import CarLikeRobot, Steering
+from odolab.robots.computer import CONTROL_PERIOD
+from odolab.sensors import Gyro
 
 
 def _calibrate(E_b, E_d, straight, radius, noise="none", runs=1, seed=0, speed=1.0):

@@ -2,8 +2,8 @@
 import pytest
 
 from odolab.course import exercises as ex
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 from odolab.kinematics.geometry import scale_factor
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
 
 @pytest.mark.parametrize("bad", [None, "many", float("nan"), 1000.0])

@@ -6,10 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from odolab.recordings import optiodom
-from odolab.experiments import recorded
+from odolab.experiments import recorded, umbmark_experiment
 from odolab.kinematics.geometry import DiffDriveGeometry
-from odolab.experiments import umbmark_experiment
+from odolab.recordings import optiodom
 
 DATA = Path(os.environ.get("ODOLAB_DATA", Path(__file__).resolve().parents[2] / "shared" / "data" / "optiodom"))
 SQUARES = sorted((DATA / "diff" / "square").glob("*")) if DATA.exists() else []

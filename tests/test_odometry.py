@@ -1,7 +1,8 @@
 """Odometry: the paper's update rules, their equivalence and their errors."""
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from odolab.kinematics import odometry
 

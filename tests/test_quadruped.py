@@ -11,9 +11,9 @@ from odolab.calibration import direct, mbo
 from odolab.experiments import quadruped as qx
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
 from odolab.kinematics.legs import PAIRS, joint_angles, leg_frame_paw, paw_positions, support_pair
+from odolab.physics.world import World
 from odolab.robots.gait import Engine, Gait, check_command
 from odolab.robots.quadruped import Quadruped
-from odolab.physics.world import World
 
 L1, L3 = NOMINAL_LEGS.upper[0], NOMINAL_LEGS.width[0]
 L2F = NOMINAL_LEGS.lower[0]

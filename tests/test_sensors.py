@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 
 from odolab.errors import EXACT_MEASUREMENT, MeasurementNoise
-from odolab.robots.diffdrive import DiffDriveRobot
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, Encoders, Gyro, Protractor, Ruler, Stargazer
 from odolab.kinematics.geometry import scale_factor
 from odolab.physics.world import World
+from odolab.robots.diffdrive import DiffDriveRobot
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, Encoders, Gyro, Protractor, Ruler, Stargazer
 
 
 def test_twincat_scale_factor_is_consistent_with_20480_increments():

@@ -1,12 +1,13 @@
 """The TwinCAT paper's corrections: its own numbers, and recovery in simulation."""
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from odolab.calibration import twincat
 from odolab.errors import DiffDriveErrors
-from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import line_spin_protocol
+from odolab.kinematics.geometry import DiffDriveGeometry
 
 
 def test_paper_corrections_from_its_tables():

@@ -1,12 +1,13 @@
 """UMBmark: its formulas recover injected errors to first order, in kinematics and physics."""
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from odolab.kinematics import odometry
 from odolab.calibration.umbmark import umbmark
-from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import umbmark_experiment
+from odolab.kinematics import odometry
+from odolab.kinematics.geometry import DiffDriveGeometry
 
 
 def _kinematic_square(direction, true, nominal, side):

@@ -6,11 +6,11 @@ from odolab import tracks
 from odolab.drive import drive
 from odolab.errors import DiffDriveErrors
 from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.physics.contacts import static_loads
+from odolab.physics.world import FloorPatch, World
 from odolab.robots.carlike import CarLikeRobot
 from odolab.robots.diffdrive import DiffDriveRobot
-from odolab.physics.contacts import static_loads
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
-from odolab.physics.world import FloorPatch, World
 
 
 def _drive(world, program, true=None):

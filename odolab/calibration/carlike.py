@@ -50,10 +50,28 @@ def _check_theta(name, value):
 
 
 def paper(theta_cw, theta_ccw, radius, nominal=CarGeometry()):
-    """Eqs. (8)–(9) as published, from mean final orientation errors (rad, odometry − truth).
+    """Eqs. (8)–(9) of the car paper as published, from the laps' mean final orientation errors.
 
-    ``radius`` is the track's ρ (m).  β = 0 gives R = ∞ and E_d = 1 (the limit),
-    not a division by zero.
+    Parameters
+    ----------
+    theta_cw, theta_ccw : float
+        Mean final orientation error (odometry − truth, rad) of the CW and the CCW laps.
+    radius : float
+        The track's curve radius ρ (m).
+    nominal : CarGeometry
+        The geometry the odometry used.
+
+    Returns
+    -------
+    Calibration
+        E_b = (π + α)/π and E_d = (R − b/2)/(R + b/2), R = ρ/sin(β/2); α, β (rad) and R (m).
+        β = 0 gives R = ∞ and E_d = 1 (the limit), not a division by zero.
+
+    The paper's Table 1 (θ_CW = −74.8°, θ_CCW = −49.2°, ρ = 0.75 m):
+
+    >>> c = paper(np.radians(-74.8), np.radians(-49.2), 0.75)
+    >>> round(c.E_b, 4), round(c.E_d, 4)
+    (1.0356, 1.0429)
     """
     theta_cw, theta_ccw = _check_theta("theta_cw", theta_cw), _check_theta("theta_ccw", theta_ccw)
     check_range("radius", radius, 0.0, 1000.0, low_open=True, unit="m")
@@ -184,7 +202,7 @@ def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(
 
     def residuals(p):
         final = _final_poses(steps, starts, corrected_geometry(nominal, *p), increments_per_rev)
-        dth = (final[:, 2] - ends[:, 2] + np.pi) % (2 * np.pi) - np.pi
+        dth = odometry.wrap_angle(final[:, 2] - ends[:, 2])
         return np.concatenate([(final[:, :2] - ends[:, :2]).ravel() / sigma_xy, dth / sigma_theta])
 
     fit = optimize.least_squares(residuals, x0=list(start), bounds=([0.5, 0.5], [2.0, 2.0]),
@@ -232,24 +250,33 @@ class Laps:
     ends: np.ndarray
 
 
+def _laps(laps):
+    if not isinstance(laps, Laps):
+        raise ValueError(f"laps must be a Laps (see odolab.experiments.track.laps_summary), got {laps!r}")
+    return laps
+
+
 def fit_uncalibrated(laps):
     """The nominal geometry itself: the baseline every method is compared with."""
-    return Calibration("uncalibrated", 1.0, 1.0, laps.nominal)
+    return Calibration("uncalibrated", 1.0, 1.0, _laps(laps).nominal)
 
 
 def fit_small_angle(laps):
     """:func:`small_angle` on the laps' mean final position errors."""
+    laps = _laps(laps)
     return small_angle(laps.position_error["cw"], laps.position_error["ccw"], laps.straight, laps.radius,
                        laps.nominal)
 
 
 def fit_paper(laps):
     """:func:`paper` (Eqs. 8–9) on the laps' mean final orientation errors."""
+    laps = _laps(laps)
     return paper(laps.theta["cw"], laps.theta["ccw"], laps.radius, laps.nominal)
 
 
 def fit_exact(laps):
     """:func:`exact` on the laps' mean total counts and true turns."""
+    laps = _laps(laps)
     return exact(laps.counts_total["cw"], laps.counts_total["ccw"], laps.turn["cw"], laps.turn["ccw"],
                  laps.increments_per_rev, laps.nominal)
 

@@ -19,12 +19,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 from odolab.kinematics.geometry import scale_factor
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
 
 def percent_error(odometry, measured):
-    """The tables' %Error as a fraction: (odometry − measured) / measured."""
+    """The tables' %Error as a fraction: (odometry − measured) / measured.
+
+    Table 1, test 1 of the paper (mm):
+
+    >>> round(float(percent_error(1000.0, 1009.5)) * 100, 2)
+    -0.94
+    """
     measured = np.asarray(measured, dtype=float)
     if np.any(measured == 0) or not np.all(np.isfinite(measured)):
         raise ValueError(f"measured values must be finite and non-zero, got {measured!r}")
@@ -36,16 +42,49 @@ def _check_fraction(value):
 
 
 def corrected_scale_factor(sf, error_fraction):
-    """Eq. (15): the scale factor (m/increment) after a line test.
+    """Eq. (15): the scale factor after a line test, SF' = SF / (1 + %Error).
 
-    ``error_fraction`` is the test's mean %Error as a fraction (−1.02 % → −0.0102).
+    Parameters
+    ----------
+    sf : float
+        The scale factor before (m/increment).
+    error_fraction : float
+        The line test's mean %Error as a fraction (−1.02 % → −0.0102), in (−0.5, 0.5).
+
+    Returns
+    -------
+    float
+        The corrected scale factor (m/increment).
+
+    The paper's Table 1 (mean −1.02 %) takes 0.015340 to its 0.015498 mm/increment:
+
+    >>> round(corrected_scale_factor(0.015340e-3, -0.0102) * 1e3, 6)
+    0.015498
     """
     check_range("sf", sf, 0.0, 1.0, low_open=True, unit="m/increment")
     return sf / (1.0 + _check_fraction(error_fraction))
 
 
 def corrected_wheel_base(wheel_base, error_fraction):
-    """Eq. (16): the wheel base (m) after a spin test with mean %Error ``error_fraction``."""
+    """Eq. (16): the wheel base after a spin test, B' = B · (1 + %Error).
+
+    Parameters
+    ----------
+    wheel_base : float
+        The wheel base before (m).
+    error_fraction : float
+        The spin test's mean %Error as a fraction, in (−0.5, 0.5).
+
+    Returns
+    -------
+    float
+        The corrected wheel base (m).
+
+    The paper's Table 4 (mean −0.84 %) takes 550 mm to its 545.38 mm:
+
+    >>> round(corrected_wheel_base(0.550, -0.0084) * 1000, 2)
+    545.38
+    """
     check_range("wheel_base", wheel_base, 0.0, 10.0, low_open=True, unit="m")
     return wheel_base * (1.0 + _check_fraction(error_fraction))
 

@@ -47,10 +47,22 @@ def _centre(errors, name):
 
 
 def umbmark(cw_errors, ccw_errors, side, nominal: DiffDriveGeometry):
-    """Calibrate from final position errors (m) of CW and CCW squares of ``side`` m.
+    """UMBmark's correction (Borenstein & Feng) from the final position errors of squares.
 
-    ``cw_errors``/``ccw_errors`` are arrays (n, 2) of true − odometric final
-    positions; ``nominal`` is the geometry the odometry used.
+    Parameters
+    ----------
+    cw_errors, ccw_errors : array (n, 2)
+        True − odometric final positions (m) of the CW and of the CCW squares, each in its
+        run's start frame.
+    side : float
+        The squares' side L (m).
+    nominal : DiffDriveGeometry
+        The geometry the odometry used.
+
+    Returns
+    -------
+    UMBmarkResult
+        α and β (rad), E_d = D_R/D_L and E_b (wheel base found / nominal), and the corrected geometry.
     """
     check_range("side", side, 0.0, 100.0, low_open=True, unit="m")
     x_cw, _ = _centre(cw_errors, "cw_errors")

@@ -9,8 +9,8 @@ import math
 from dataclasses import dataclass
 
 from odolab.calibration import twincat
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 from odolab.kinematics.geometry import scale_factor
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
 
 @dataclass(frozen=True)

@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from odolab._validate import check_finite
-from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab._validate import check_finite, check_seed
 from odolab.course.exercises import Check
 from odolab.experiments.diffdrive import run_tests, square_errors
 from odolab.experiments.track import steering_calibration, track_runs
-from odolab.kinematics.geometry import CarGeometry
+from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.robots.carlike import Steering
 
 KINDS = ("diffdrive", "carlike")
@@ -56,8 +55,7 @@ class MysteryRobot:
     """
 
     def __init__(self, seed, kind="diffdrive"):
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        check_seed(seed)
         if kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
         self.seed, self.kind = int(seed), kind

@@ -174,8 +174,8 @@ def gait_diagram(ax, angles, legs=None, dt=None, seconds=2.0):
     The lower diagonal pair is the support pair of §4; its phases are shaded
     grey for (FL, HR) and white for (FR, HL).
     """
-    from odolab.kinematics.legs import LEGS, paw_positions, support_pair
     from odolab.kinematics.geometry import NOMINAL_LEGS
+    from odolab.kinematics.legs import LEGS, paw_positions, support_pair
     from odolab.sensors import JOINT_PERIOD
     legs = NOMINAL_LEGS if legs is None else legs
     dt = JOINT_PERIOD if dt is None else dt
@@ -252,8 +252,9 @@ def footprints(ax, log, legs=None, seconds=3.0):
     thin arcs.  The trunk is outlined at the start and at the end.
     """
     from matplotlib.patches import Polygon
-    from odolab.kinematics.legs import LEGS, PAIRS, paw_positions, support_pair
+
     from odolab.kinematics.geometry import NOMINAL_LEGS
+    from odolab.kinematics.legs import LEGS, PAIRS, paw_positions, support_pair
     from odolab.sensors import JOINT_PERIOD
     legs = NOMINAL_LEGS if legs is None else legs
     n = min(len(log.angles), int(round(seconds / JOINT_PERIOD)) + 1)

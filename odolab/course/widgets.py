@@ -12,13 +12,12 @@ import ipywidgets as w
 import matplotlib.pyplot as plt
 import numpy as np
 
-from odolab.course import plots, tables
 from odolab import tracks
+from odolab.course import plots, tables
 from odolab.errors import DiffDriveErrors
-from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.experiments import drive_once
 from odolab.experiments.track import steering_calibration, track_protocol
-from odolab.kinematics.geometry import CarGeometry
+from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.robots.carlike import Steering
 
 _STYLE = {"description_width": "11em"}

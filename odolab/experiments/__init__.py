@@ -6,8 +6,18 @@
 * :mod:`~odolab.experiments.quadruped` — the quadruped's training walks and Tables 2–3;
 * :mod:`~odolab.experiments.recorded` — calibration of recorded runs, on held-out runs too.
 """
-from odolab.experiments.diffdrive import (LineSpinResult, Setup, TestResult, Trial, UMBmarkRun, drive_once,
-                                          line_spin_protocol, paper_table, run_tests, umbmark_experiment)
+from odolab.experiments.diffdrive import (
+                                          LineSpinResult,
+                                          Setup,
+                                          TestResult,
+                                          Trial,
+                                          UMBmarkRun,
+                                          drive_once,
+                                          line_spin_protocol,
+                                          paper_table,
+                                          run_tests,
+                                          umbmark_experiment,
+)
 
 __all__ = ["LineSpinResult", "Setup", "TestResult", "Trial", "UMBmarkRun", "drive_once",
            "line_spin_protocol", "paper_table", "run_tests", "umbmark_experiment"]

@@ -20,17 +20,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from odolab import tracks
-from odolab.drive import drive
-from odolab.kinematics.odometry import in_start_frame, position_rms
-from odolab.robots.ideal import IdealDiffDrive, IdealWorld
 from odolab._validate import check_positive_int, check_range
 from odolab.calibration import twincat
 from odolab.calibration.umbmark import UMBmarkResult, umbmark
-from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.drive import drive
 from odolab.errors import FloorNoise, MeasurementNoise
-from odolab.robots.diffdrive import DiffDriveRobot
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, Protractor, Ruler
+from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.kinematics.odometry import in_start_frame, position_rms
 from odolab.physics.world import World
+from odolab.robots.diffdrive import DiffDriveRobot
+from odolab.robots.ideal import IdealDiffDrive, IdealWorld
+from odolab.sensors import INCREMENTS_PER_REV_TWINCAT, Protractor, Ruler
 
 ROBOT_SPACING = 3.0
 """Distance (m) between the start points of robots that share a world."""
@@ -147,12 +147,29 @@ def _drive_batch(programs, nominal, true, seed, setup, progress, model):
 
 
 def run_tests(tests, nominal, true, *, runs=3, seed=0, setup=Setup(), progress=False, model="physics"):
-    """Run each test ``runs`` times in one world; return a TestResult per test.
+    """Run each test ``runs`` times, all robots side by side in one world.
 
-    ``tests`` is a sequence of ``("line", length_m, speed_mps)`` or
-    ``("spin", angle_rad, rate_radps)``.  ``nominal`` is what the robot's computer
-    believes, ``true`` its physical geometry.  ``model="kinematic"`` drives the
-    ideal kinematic twins of :mod:`odolab.robots.ideal` instead (same computer, no physics).
+    Parameters
+    ----------
+    tests : sequence of tuple
+        ``("line", length_m, speed_mps)`` or ``("spin", angle_rad, rate_radps)``.
+    nominal, true : DiffDriveGeometry
+        What the robot's computer believes, and the physical robot.
+    runs : int
+        Repetitions of each test, in [1, 100].
+    seed : int
+        Seeds every random draw (caster angles, encoder phases, the ruler's and protractor's readings).
+    setup : Setup
+        Time step, encoders, odometry rule, floor and measurement noise.
+    progress : bool
+        Show a progress bar.
+    model : {"physics", "kinematic"}
+        The pymunk robot, or its ideal twin (:mod:`odolab.robots.ideal`: the same computer, no physics).
+
+    Returns
+    -------
+    list of TestResult
+        One per test: each run's odometric and measured length (m) or rotation (rad), and the logs.
     """
     check_positive_int("runs", runs, 100)
     programs, kinds = [], []
@@ -205,11 +222,26 @@ class LineSpinResult:
 
 def line_spin_protocol(true, nominal=DiffDriveGeometry(), *, runs=3, seed=0, line_length=1.0,
                        line_speed=0.025, spin_rate=0.182, setup=Setup(), progress=False, model="physics"):
-    """Run the paper's whole protocol (§4) on a robot of geometry ``true``.
+    """Run the TwinCAT paper's whole protocol (§4) on a robot of geometry ``true``.
 
-    Returns a :class:`LineSpinResult`; lengths in m, angles in rad, rates in
-    m/s and rad/s.  The scale-factor correction changes both nominal diameters
-    alike (TwinCAT's one SF), as the paper does.  ``model`` as in :func:`run_tests`.
+    Parameters
+    ----------
+    true, nominal : DiffDriveGeometry
+        The physical robot, and what its computer believes at the start.
+    runs : int
+        Repetitions of each test (the paper: 3).
+    seed : int
+        Seeds every random draw.
+    line_length, line_speed, spin_rate : float
+        The tests: m, m/s and rad/s (the paper: 1 m at 0.025 m/s, spins at 0.182 rad/s).
+    setup, progress, model
+        As in :func:`run_tests`.
+
+    Returns
+    -------
+    LineSpinResult
+        Tables 1–5 and the corrected geometry: the scale factor by Eq. (15) (both wheels
+        alike, TwinCAT's one SF, as the paper does) and the wheel base by Eq. (16).
     """
     start = time.perf_counter()
     check_range("line_length", line_length, 0.05, 20.0, unit="m")
@@ -268,7 +300,24 @@ def square_errors(nominal, true, side, runs, seed=0, setup=Setup(), progress=Fal
 
 def umbmark_experiment(true, nominal=DiffDriveGeometry(), *, side=4.0, runs=5, seed=0,
                        setup=Setup(), progress=False):
-    """UMBmark: ``runs`` squares of ``side`` m each way, its correction, and a repeat."""
+    """UMBmark (Borenstein & Feng): squares each way, the correction, and the squares repeated with it.
+
+    Parameters
+    ----------
+    true, nominal : DiffDriveGeometry
+        The physical robot, and what its computer believes.
+    side : float
+        The square's side (m).
+    runs : int
+        Squares each way, in [1, 100].
+    seed, setup, progress
+        As in :func:`run_tests`.
+
+    Returns
+    -------
+    UMBmarkRun
+        The end-point errors (true − odometry, m) before and after, and the estimate (E_d, E_b).
+    """
     check_positive_int("runs", runs, 100)
     seeds = np.random.SeedSequence(seed).generate_state(2)
     cw, ccw, logs = square_errors(nominal, true, side, runs, int(seeds[0]), setup, progress)

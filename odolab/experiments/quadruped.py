@@ -26,12 +26,12 @@ from tqdm.auto import tqdm
 from odolab._validate import check_range
 from odolab.calibration import direct, mbo
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
-from odolab.physics.paws import PawSolver
-from odolab.robots.quadruped import Quadruped
-from odolab.physics.bodies import batch_order
 from odolab.kinematics.odometry import relative_poses
-from odolab.sensors import JOINT_PERIOD, Camera, JointSensors
+from odolab.physics.bodies import batch_order
+from odolab.physics.paws import PawSolver
 from odolab.physics.world import FloorPatch, World
+from odolab.robots.quadruped import Quadruped
+from odolab.sensors import JOINT_PERIOD, Camera, JointSensors
 
 FLOORS = {"carpet": 0.8, "lino": 0.5, "slippery carpet": 0.25}
 """Named floors and their friction coefficient μ."""
@@ -341,10 +341,27 @@ def protocol_walks(setup=WalkSetup(), seed=0, progress=False):
 
 
 def quadruped_protocol(setup=WalkSetup(), seed=0, maxiter=60, popsize=8, progress=False, walks=None):
-    """Table 1 training, both calibrations, and Tables 2–3 (plus mixed walks) on new walks.
+    """The quadruped paper's protocol: Table 1's training walks, both calibrations, Tables 2–3.
 
-    ``walks`` reuses the (training, tests) of an earlier :func:`protocol_walks` of the same
-    ``setup`` and ``seed``; ``elapsed_s`` then counts the calibrations and the evaluation only.
+    Parameters
+    ----------
+    setup : WalkSetup
+        Floor, legs, servo wear, sensors and the physics step.
+    seed : int
+        Seeds every random draw (floors, wear, sensors, camera, the evolutionary search).
+    maxiter, popsize : int
+        Generations and population factor of MBO's differential evolution.
+    progress : bool
+        Show progress bars.
+    walks : tuple, optional
+        The (training, tests) of an earlier :func:`protocol_walks` of the same ``setup`` and
+        ``seed``; ``elapsed_s`` then counts the calibrations and the evaluation only.
+
+    Returns
+    -------
+    QuadrupedResult
+        The direct maps, the MBO fit, and every test walk's displacements by every method
+        (Tables 2–3 plus the mixed walks), with ``mbo_over_direct`` and its engine-map variant.
     """
     t0 = time.perf_counter()
     if walks is not None and (len(walks) != 2 or not all(walks)):

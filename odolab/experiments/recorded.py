@@ -12,13 +12,16 @@ import numpy as np
 from scipy import stats
 
 from odolab.calibration.recorded import dead_reckon, final_errors, final_pos_rms, nominal_geometry
-from odolab.calibration.registry import RECORDED, method as registered
+from odolab.calibration.registry import RECORDED
+from odolab.calibration.registry import method as registered
 from odolab.calibration.result import Calibration
 from odolab.kinematics.odometry import position_rms
 
 
 def _fit(dataset, method_name, runs):
     entry = registered(RECORDED, method_name)
+    if not runs:
+        raise ValueError(f"runs must hold at least one run of {dataset.path}, got none")
     if entry.diff_only and dataset.metadata.robot != "diff":
         raise ValueError(f"{dataset.path}: {method_name} is for a differential drive; use least_squares")
     return entry.fit(dataset, tuple(runs))

@@ -25,6 +25,7 @@ from odolab._validate import check_positive_int, check_range
 from odolab.calibration import carlike as cal
 from odolab.calibration.registry import TRACK
 from odolab.drive import DriveLog, drive
+from odolab.experiments.steering import DT, SPACING, SteeringFit, noise_setting, steering_calibration
 from odolab.kinematics.geometry import CarGeometry
 from odolab.kinematics.odometry import in_start_frame, position_rms, wrap_angle
 from odolab.physics.world import World
@@ -32,7 +33,6 @@ from odolab.robots.carlike import CarLikeRobot, Steering
 from odolab.robots.ideal import IdealCar, IdealWorld
 from odolab.sensors import INCREMENTS_PER_REV_CAR, Gyro, Stargazer
 
-from odolab.experiments.steering import DT, SPACING, SteeringFit, noise_setting, steering_calibration
 
 @dataclass(frozen=True)
 class TrackRun:
@@ -262,16 +262,39 @@ class TrackResult:
 def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30, speed=1.0,
                    noise="default", seed=0, steering_offset=0.0, orientation="stargazer",
                    nominal=CarGeometry(), true=None, steering_fit=None, progress=False, model="physics"):
-    """Steering calibration, N + N laps, every calibration method, and the evaluation.
+    """The car paper's protocol: steering calibration, N + N laps, every method, the evaluation.
 
-    ``E_b``/``E_d`` are the injected errors (Eq. 1, mean diameter kept nominal);
-    ``straight``/``radius`` the track (m); ``speed`` m/s; ``noise`` a name of
-    :data:`NOISE` or a :class:`TrackNoise`; ``steering_offset`` the servo's
-    offset error (rad); ``orientation`` where the orientation errors come
-    from (``"stargazer"`` or ``"gyro"``).  ``true`` (a CarGeometry) replaces
-    ``E_b``/``E_d`` to inject per-wheel errors; ``steering_fit`` reuses an earlier
-    :func:`steering_calibration` of the same servo.  ``model="kinematic"`` runs the
-    ideal bicycle model instead (no steering calibration: its steering is exact).
+    Parameters
+    ----------
+    E_b, E_d : float
+        The injected errors (Eq. 1: tread × E_b, D_R/D_L = E_d, mean diameter kept nominal).
+    straight, radius : float
+        The track: straight length S and curve radius ρ (m).
+    runs : int
+        Laps each way, in [1, 500] (the paper: 30).
+    speed : float
+        m/s.
+    noise : str or TrackNoise
+        A name of :data:`~odolab.experiments.steering.NOISE` or the non-systematic errors themselves.
+    seed : int
+        Seeds every random draw.
+    steering_offset : float
+        The servo's offset error (rad).
+    orientation : {"stargazer", "gyro"}
+        Where the laps' orientation errors come from.
+    nominal, true : CarGeometry
+        The computer's belief, and (replacing ``E_b``/``E_d``, for per-wheel errors) the car.
+    steering_fit : SteeringFit, optional
+        Reuse an earlier steering calibration of the same servo.
+    progress : bool
+        Show a progress bar.
+    model : {"physics", "kinematic"}
+        The pymunk car, or its ideal twin (same computer; no steering calibration: its steering is exact).
+
+    Returns
+    -------
+    TrackResult
+        The truth, the steering fit, the laps, each method's Calibration and its pose errors.
     """
     start = time.perf_counter()
     check_range("straight", straight, 0.0, 50.0, unit="m")

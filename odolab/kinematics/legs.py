@@ -134,7 +134,7 @@ def joint_angles(geometry, paws):
     q2 = np.arcsin(np.clip(-y / vz, -1.0, 1.0))
     zr = np.cos(q2) * vz
     q1 = np.arctan2(z, x) - np.arctan2(zr, vx)
-    q1 = (q1 + np.pi) % (2 * np.pi) - np.pi
+    q1 = (q1 + np.pi) % (2 * np.pi) - np.pi          # in [−π, π), in the readings' own precision
     return np.stack([q1, q2, q3], axis=-1) - np.asarray(geometry.zero)
 
 

@@ -248,7 +248,8 @@ class _Rows:
         contact = (rec[:, 1] + 1j * rec[:, 2])[c.body] + self.offset    # contact points (m)
         self.limit = friction_force(world, c.load, contact.view(float).reshape(-1, 2)) * dt  # μ·N·dt
         self.motor_limit = c.tau_max * dt
-        self.omega_ref = traction.omega_ref + c.position_gain * (traction.phi_ref - traction.phi)  # ω_ref + k_p (φ_ref − φ)
+        # ω_ref + k_p (φ_ref − φ): a stepper also tracks its reference angle
+        self.omega_ref = traction.omega_ref + c.position_gain * (traction.phi_ref - traction.phi)
         self.omega = traction.omega + traction.torque * dt * self.inv_spin    # ω + τ·dt / I_w
         self.rim = np.zeros((len(c.body), 2))                  # target (rolling, sideways) speed
         # warm start: begin from last step's impulses, within this step's limits
@@ -278,7 +279,8 @@ class _Rows:
         speed = (self.jac @ u[self.body][:, :, None])[:, :, 0]   # J u: contact speeds, rolling and sideways
         self.rim[:, 0] = self.radius * self.omega_ref
         held = friction_circle(self.p - (speed - self.rim) * self.inv_k_held, self.limit)  # P − (Ju − rim)/K
-        pm = self.p_motor + self.spin * (self.omega_ref - self.omega) + self.radius * (held[:, 0] - self.p[:, 0])  # I_w Δω + r_w ΔP_l
+        # P_m + I_w (ω_ref − ω) + r_w ΔP_l: the motor impulse that holds the wheel at ω_ref
+        pm = self.p_motor + self.spin * (self.omega_ref - self.omega) + self.radius * (held[:, 0] - self.p[:, 0])
         pm_clamped = np.clip(pm, -self.motor_limit, self.motor_limit)
         self.rim[:, 0] = self.radius * (self.omega + (pm_clamped - self.p_motor) * self.inv_spin)
         free = friction_circle(self.p - (speed - self.rim) * self.inv_k_free, self.limit)

@@ -1,0 +1,115 @@
+"""Common checks run on every registered calibration method (scikit-learn's habit).
+
+For each entry of :mod:`odolab.calibration.registry`: it recovers an injected truth
+on ideal data (the kinematic twins: no slip, no noise), it rejects bad input with a
+ValueError that names what is wrong, and it is deterministic.  A new method gets
+all three by its one registry line.
+"""
+import functools
+
+import numpy as np
+import pytest
+
+from odolab import tracks
+from odolab.calibration import registry
+from odolab.drive import drive
+from odolab.experiments import recorded
+from odolab.experiments.track import laps_summary, track_runs
+from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
+from odolab.recordings.optiodom import Dataset, from_drive_logs
+from odolab.robots.ideal import IdealDiffDrive, IdealWorld
+
+TRUTH = {"E_b": 1.006, "E_d": 1.004}
+"""The car's injected errors: small, so a first-order method's own error is small too."""
+TRACK_TOLERANCE = {"exact": 2e-4, "least_squares": 2e-4, "paper": 1.5e-3, "small_angle": 1.5e-3}
+"""How close each method comes on ideal laps (|estimate − truth| in E_b and E_d)."""
+OVERRUN = pytest.mark.xfail(strict=True, reason="issue 12: the car's laps end ~0.5 m past the start "
+                                                "line, a term the small-angle formula does not have")
+TRUE_ROBOT = DiffDriveGeometry(0.1003, 0.0998, 0.553)
+"""The recorded robot's truth: wheels +0.3 % and −0.2 %, wheel base +0.55 %."""
+
+
+@functools.lru_cache(maxsize=None)
+def _ideal_laps():
+    nominal = CarGeometry()
+    runs = track_runs(nominal.with_errors(**TRUTH), nominal, runs=1, noise="none", model="kinematic")
+    return laps_summary(runs, nominal, 1.5, 0.75)
+
+
+@functools.lru_cache(maxsize=None)
+def _ideal_dataset(path):
+    """Ideal-twin runs exported as a recording: UMBmark's squares, or Ivanjko's lines and spins."""
+    if path == "square":
+        programs = [tracks.square(1.0, "cw")] * 2 + [tracks.square(1.0, "ccw")] * 2
+    else:
+        programs = [tracks.line(1.0, 0.2)] * 2 + [tracks.spin(2 * np.pi, 0.5), tracks.spin(-2 * np.pi, 0.5)]
+    world = IdealWorld(seed=3)
+    robots = [IdealDiffDrive(world, DiffDriveGeometry(), TRUE_ROBOT, position=(0.0, 3.0 * i))
+              for i in range(len(programs))]
+    logs = drive(robots, programs, increments_per_rev=20480)
+    metadata, runs = from_drive_logs(logs, DiffDriveGeometry(), 20480, side=1.0 if path == "square" else None)
+    return Dataset(path, "ideal twin", metadata, runs)
+
+
+RECORDED_PATH = {"umbmark": "square", "jung_chung": "square", "least_squares": "square", "line_spin": "line_spin"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=OVERRUN) if n == "small_angle" else n
+                                  for n in registry.TRACK if n != "uncalibrated"])
+def test_track_methods_recover_the_injected_truth_on_ideal_laps(name):
+    c = registry.TRACK[name].fit(_ideal_laps())
+    assert abs(c.E_b - TRUTH["E_b"]) < TRACK_TOLERANCE[name]
+    assert abs(c.E_d - TRUTH["E_d"]) < TRACK_TOLERANCE[name]
+
+
+def test_uncalibrated_is_the_nominal_geometry():
+    c = registry.TRACK["uncalibrated"].fit(_ideal_laps())
+    assert (c.E_b, c.E_d, c.geometry) == (1.0, 1.0, CarGeometry())
+
+
+@pytest.mark.parametrize("name", list(registry.RECORDED))
+def test_recorded_methods_recover_the_injected_truth_on_ideal_runs(name):
+    c = recorded.calibrate(_ideal_dataset(RECORDED_PATH[name]), name)
+    b_over_d = c.geometry.wheel_base / np.mean(c.geometry.wheel_diameters)
+    assert b_over_d == pytest.approx(TRUE_ROBOT.wheel_base / TRUE_ROBOT.mean_wheel_diameter, rel=2e-3)
+    if name == "line_spin":       # Eq. (15) scales both wheels alike: the mean diameter, no E_d
+        assert np.mean(c.geometry.wheel_diameters) == pytest.approx(TRUE_ROBOT.mean_wheel_diameter, rel=2e-4)
+    else:
+        assert c.E_d == pytest.approx(TRUE_ROBOT.right_wheel_diameter / TRUE_ROBOT.left_wheel_diameter, abs=5e-4)
+        assert c.final_pos_rms_after < c.final_pos_rms_before / 3
+
+
+@pytest.mark.parametrize("name", list(registry.TRACK))
+def test_track_methods_reject_bad_input_by_name(name):
+    with pytest.raises(ValueError, match="laps"):
+        registry.TRACK[name].fit(None)
+
+
+@pytest.mark.parametrize("name", list(registry.RECORDED))
+def test_recorded_methods_reject_bad_input_by_name(name):
+    dataset = _ideal_dataset(RECORDED_PATH[name])
+    with pytest.raises(ValueError, match="runs"):
+        recorded.calibrate(dataset, name, runs=())
+
+
+def test_an_unknown_method_is_named_with_the_choices():
+    with pytest.raises(ValueError, match="method must be one of .*umbmark"):
+        recorded.calibrate(_ideal_dataset("square"), "magic")
+
+
+@pytest.mark.parametrize("name", list(registry.TRACK))
+def test_track_methods_are_deterministic(name):
+    a, b = (registry.TRACK[name].fit(_ideal_laps()) for _ in range(2))
+    assert (a.E_b, a.E_d) == (b.E_b, b.E_d)
+
+
+@pytest.mark.parametrize("name", list(registry.RECORDED))
+def test_recorded_methods_are_deterministic(name):
+    a, b = (recorded.calibrate(_ideal_dataset(RECORDED_PATH[name]), name) for _ in range(2))
+    assert a.geometry == b.geometry
+
+
+@pytest.mark.parametrize("family", [registry.TRACK, registry.RECORDED])
+def test_every_method_has_a_label_and_a_colour(family):
+    for entry in family.values():
+        assert entry.label and entry.color.startswith("#") and len(entry.color) == 7
