@@ -9,7 +9,7 @@ The package is layered; each layer imports only the ones above it in this list
 ``sensors``, ``tracks``, ``physics``, ``robots``, ``drive``, ``calibration``,
 ``experiments``, ``recordings``, ``course``, ``cli``.
 """
-from odolab.drive import DriveLog, drive
+from odolab.drive import DriveLog
 from odolab.errors import DiffDriveErrors, FloorNoise, MeasurementNoise
 from odolab.experiments import Setup, line_spin_protocol, run_tests, umbmark_experiment
 from odolab.experiments.track import track_protocol
@@ -24,5 +24,5 @@ __version__ = "0.1.0"
 __all__ = [
     "World", "FloorPatch", "DiffDriveRobot", "CarLikeRobot", "Quadruped", "DiffDriveGeometry",
     "CarGeometry", "LegGeometry", "Steering", "DiffDriveErrors", "FloorNoise", "MeasurementNoise",
-    "drive", "DriveLog", "Setup", "run_tests", "line_spin_protocol", "umbmark_experiment", "track_protocol",
+    "DriveLog", "Setup", "run_tests", "line_spin_protocol", "umbmark_experiment", "track_protocol",
 ]

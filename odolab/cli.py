@@ -154,14 +154,18 @@ def _track(args):
                          "paper_orientation_rmse_deg": float(np.degrees(e.paper_orientation_rmse))}
         if "ci95" in c.details:
             methods[name]["ci95"] = c.details["ci95"]
-    try:
-        tests = {f"{q}_{d}": {"t": t, "df": df, "p": pv}
-                 for (q, d), (t, df, pv) in result.t_tests("small_angle", "exact").items()}
-    except ValueError as why:
-        tests = {"skipped": str(why)}
+    tests = {}
+    for a, b in (("small_angle", "paper"), ("exact", "paper")):
+        try:
+            tests[f"{a}_vs_{b}"] = {f"{q}_{d}": {"t": t, "df": df, "p": pv}
+                                    for (q, d), (t, df, pv) in result.t_tests(a, b).items()}
+        except ValueError as why:
+            tests[f"{a}_vs_{b}"] = {"skipped": str(why)}
     summary = {"truth": result.truth, "track": {"straight_m": result.straight, "radius_m": result.radius},
+               "lap_end_offset_m": {d: result.lap_end_offset(d) for d in ("cw", "ccw")},
                "runs_per_direction": args.runs, "methods": methods,
-               "t_tests_small_angle_vs_exact": tests, "elapsed_s": result.elapsed_s}
+               "evaluated_on": "fresh laps (new seeds), not the calibration laps",
+               "t_tests": tests, "elapsed_s": result.elapsed_s}
     if args.json:
         return summary
     return tables.format_track(result) + f"\n\n{result.elapsed_s:.1f} s"

@@ -50,10 +50,21 @@ class _Programs:
                     KINDS[seg.kind], seg.amount, seg.speed, seg.curvature)
         self.length = np.array([len(p) for p in programs])
         self.sign = np.where(self.amount < 0, -1.0, 1.0)
+        self.run_out = self._run_out()
         self.k = np.arange(len(programs))
         self.seg = np.zeros(len(programs), dtype=int)
         self.done = np.zeros(len(programs))
         self.remaining = np.abs(self.amount[:, 0])
+
+    def _run_out(self):
+        """(K, segments): how far the motion goes on after each segment without a stop (m or rad):
+        the following segments of the same kind and direction (a track's straights and arcs)."""
+        run_out = np.zeros_like(self.amount)
+        for j in range(self.amount.shape[1] - 2, -1, -1):
+            goes_on = ((self.kind[:, j + 1] == self.kind[:, j]) & (self.kind[:, j] != PAUSE)
+                       & (self.sign[:, j + 1] == self.sign[:, j]))
+            run_out[:, j] = np.where(goes_on, np.abs(self.amount[:, j + 1]) + run_out[:, j + 1], 0.0)
+        return run_out
 
     def running(self):
         return bool(np.any(self.seg < self.length))
@@ -70,9 +81,10 @@ class _Programs:
         self.remaining = np.where(finished, np.abs(self.amount[k, seg]), remaining)
 
     def current(self):
-        """kind, remaining, sign, top speed and curvature of every robot's current segment."""
+        """kind, the odometric amount still to go before the robot must stand still (this
+        segment's and the run-out after it), sign, top speed and curvature of every robot."""
         k, seg = self.k, self.seg
-        return (self.kind[k, seg], self.remaining, self.sign[k, seg], self.speed[k, seg],
+        return (self.kind[k, seg], self.remaining + self.run_out[k, seg], self.sign[k, seg], self.speed[k, seg],
                 self.curvature[k, seg])
 
 

@@ -23,8 +23,6 @@ TRUTH = {"E_b": 1.006, "E_d": 1.004}
 """The car's injected errors: small, so a first-order method's own error is small too."""
 TRACK_TOLERANCE = {"exact": 2e-4, "least_squares": 2e-4, "paper": 1.5e-3, "small_angle": 1.5e-3}
 """How close each method comes on ideal laps (|estimate − truth| in E_b and E_d)."""
-OVERRUN = pytest.mark.xfail(strict=True, reason="issue 12: the car's laps end ~0.5 m past the start "
-                                                "line, a term the small-angle formula does not have")
 TRUE_ROBOT = DiffDriveGeometry(0.1003, 0.0998, 0.553)
 """The recorded robot's truth: wheels +0.3 % and −0.2 %, wheel base +0.55 %."""
 
@@ -54,8 +52,7 @@ def _ideal_dataset(path):
 RECORDED_PATH = {"umbmark": "square", "jung_chung": "square", "least_squares": "square", "line_spin": "line_spin"}
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=OVERRUN) if n == "small_angle" else n
-                                  for n in registry.TRACK if n != "uncalibrated"])
+@pytest.mark.parametrize("name", [n for n in registry.TRACK if n != "uncalibrated"])
 def test_track_methods_recover_the_injected_truth_on_ideal_laps(name):
     c = registry.TRACK[name].fit(_ideal_laps())
     assert abs(c.E_b - TRUTH["E_b"]) < TRACK_TOLERANCE[name]

@@ -7,7 +7,14 @@ from hypothesis import strategies as st
 from odolab import tracks
 from odolab.calibration import carlike as cal
 from odolab.drive import drive
-from odolab.experiments.track import calibrate_all, pose_errors, steering_calibration, track_protocol, track_runs
+from odolab.experiments.track import (
+    calibrate_all,
+    pose_errors,
+    steering_calibration,
+    track_protocol,
+    track_runs,
+    true_turn,
+)
 from odolab.kinematics.geometry import CarGeometry
 from odolab.physics.world import World
 from odolab.robots.carlike import CarLikeRobot, Steering
@@ -64,9 +71,10 @@ def test_paper_errors_default_noise_rank_like_table3():
     assert rmse["least_squares"] <= rmse["exact"] * 1.5
     ci = r.calibrations["least_squares"].details["ci95"]
     assert ci["E_b"][0] < r.calibrations["least_squares"].E_b < ci["E_b"][1]
-    tests = r.t_tests("small_angle", "exact")
+    tests = r.t_tests("small_angle", "paper")
     assert all(df == 29 for _, df, _ in tests.values())
     assert tests[("orientation", "cw")][2] < 0.05
+    assert len(r.fresh) == len(r.runs) and r.fresh[0].log.pose[0, 0] != r.runs[0].log.pose[0, 0]
 
 
 def test_gyro_alone_gives_the_orientation_errors_with_its_drift():
@@ -131,3 +139,57 @@ def test_pose_errors_vanish_with_the_true_geometry():
     laps, _ = _calibrate(1.02, 1.01, 1.5, 0.75)
     errors = pose_errors(laps, CarGeometry().with_errors(1.02, 1.01))
     assert errors.position_rmse < 0.01 and np.degrees(errors.orientation_rmse) < 0.2
+
+
+def test_static_axle_loads_balance_the_weight_and_its_moment():
+    world = World(dt=0.01)
+    car = CarLikeRobot(world)
+    b, t = car.build, car.true
+    loads = world.wheels._fields["load"]                     # front right, front left, rear right, rear left
+    front, rear = loads[0] + loads[1], loads[2] + loads[3]
+    assert front + rear == pytest.approx(b.mass * 9.81)
+    assert front * (t.wheelbase - b.cg_ahead) == pytest.approx(rear * b.cg_ahead)   # no pitch moment
+    assert rear > front                                      # the centre of mass lies nearer the rear axle
+
+
+@pytest.mark.parametrize("speed", [2.6, 3.2])
+def test_at_the_grip_limit_the_car_runs_wide_rather_than_spins(speed):
+    """Above √(μ g ρ) = 2.4 m/s on ρ = 0.75 m the tyres saturate: the rear stays planted (small
+    slip angle) and the car turns no faster than the circle asks, as an understeering car does."""
+    world = World(dt=0.005, mu=0.8)
+    car = CarLikeRobot(world)
+    (log,) = drive([car], [(tracks.Segment("straight", 2 * np.pi * 0.75, speed, 1 / 0.75),)],
+                   increments_per_rev=1200, steering_belief=Steering(), gyro=Gyro(world.rng))
+    p = log.pose
+    velocity = np.diff(p[:, :2], axis=0) / np.diff(log.time)[:, None]
+    slip = np.angle(np.exp(1j * (np.arctan2(velocity[:, 1], velocity[:, 0]) - p[1:, 2])))
+    yaw_rate = np.diff(np.unwrap(p[:, 2])) / np.diff(log.time)
+    moving = np.hypot(*velocity.T) > 1.0
+    assert np.degrees(np.abs(slip[moving]).max()) < 5.0
+    assert np.all(np.abs(yaw_rate[moving]) <= np.hypot(*velocity[moving].T) / 0.75 * 1.02)
+
+
+@pytest.mark.parametrize("direction", ["cw", "ccw"])
+def test_fig10_draws_truth_and_odometry_in_the_same_frame(direction):
+    result = track_protocol(runs=2, noise="none", model="kinematic")
+    true_path, paths = result.paths(direction)
+    for path in paths.values():
+        assert np.hypot(*(true_path[0, :2] - path[0, :2])) < 0.01
+    assert np.abs(true_path[:, 1]).max() < 2.0             # on its own 1.5 m × 3.5 m track, not at its world slot
+
+
+def test_laps_end_at_the_line_and_the_papers_equations_hold_on_its_track():
+    """Noise off, S = 2ρ: the car stops within 5 cm of the start line (it brakes on its odometry),
+    Eqs. (8)–(9) recover E_d to 5e-4 and E_b to 1e-3, and a noiseless gyro calibrates E_b to 1e-3."""
+    r = track_protocol(noise="none", runs=1)
+    assert all(abs(r.lap_end_offset(d)) < 0.05 for d in ("cw", "ccw"))
+    assert abs(r.calibrations["paper"].E_d - r.truth["E_d"]) < 5e-4
+    assert abs(r.calibrations["paper"].E_b - r.truth["E_b"]) < 1e-3
+    assert abs(r.calibrations["gyro_exact"].E_b - r.truth["E_b"]) < 1e-3
+
+
+def test_a_noiseless_gyro_integrates_the_true_heading():
+    laps, _ = _calibrate(1.03, 1.03, 1.5, 0.75, noise="none", runs=1, seed=4)
+    for lap in laps:
+        heading = np.unwrap(lap.log.pose[:, 2])
+        assert true_turn(lap, "gyro") == pytest.approx(heading[-1] - heading[0], abs=1e-9)

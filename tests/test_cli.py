@@ -64,7 +64,10 @@ def test_track_json_has_every_method(capsys):
                  "--true-eb", "0.97", "--true-ed", "1.03", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["truth"] == {"E_b": pytest.approx(0.97), "E_d": pytest.approx(1.03)}
-    assert set(out["methods"]) == {"uncalibrated", "small_angle", "paper", "exact", "least_squares"}
+    assert set(out["methods"]) == {"uncalibrated", "small_angle", "paper", "exact", "least_squares", "gyro_exact"}
+    assert set(out["lap_end_offset_m"]) == {"cw", "ccw"}
+    assert all(abs(v) < 0.3 for v in out["lap_end_offset_m"].values())    # ρ = 0.6 m asks more than full lock
+    assert set(out["t_tests"]) == {"small_angle_vs_paper", "exact_vs_paper"}
     for m in out["methods"].values():
         assert {"E_b", "E_d", "position_rmse_m", "orientation_rmse_deg"} <= set(m)
     assert out["methods"]["exact"]["E_b"] == pytest.approx(0.97, abs=1e-3)

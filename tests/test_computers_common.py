@@ -23,10 +23,10 @@ ROBOTS = {
     # class, world, options, the turn it can make, tolerance on the line (m) and on the turn (rad)
     "diffdrive": (DiffDriveRobot, lambda: World(dt=0.005), {"increments_per_rev": 20480}, SPIN, 0.002, 0.003),
     "ideal diffdrive": (IdealDiffDrive, IdealWorld, {"increments_per_rev": 20480}, SPIN, 0.001, 0.001),
-    # The car's computer cuts the throttle at the line and coasts (issue 12 adds braking):
-    # its tolerances say how far past the line it rolls at 0.3 m/s.
-    "car": (CarLikeRobot, lambda: World(dt=0.01), {"increments_per_rev": 1200}, ARC, 0.1, 0.05),
-    "ideal car": (IdealCar, IdealWorld, {"increments_per_rev": 1200}, ARC, 0.25, 0.05),
+    # The car brakes on its approach to the end, through a DC motor: it stops within a few cm past
+    # it; its steering is open loop, so the turn is as good as the servo map (exact in the twin).
+    "car": (CarLikeRobot, lambda: World(dt=0.01), {"increments_per_rev": 1200}, ARC, 0.03, 0.02),
+    "ideal car": (IdealCar, IdealWorld, {"increments_per_rev": 1200}, ARC, 0.03, 0.002),
 }
 
 

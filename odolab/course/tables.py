@@ -64,16 +64,28 @@ def format_track(result):
             f"{fixed(e.position_rmse, 3, width=8)} {fixed(math.degrees(e.orientation_rmse), 2, width=8)} "
             f"{fixed(e.paper_position_rmse, 3, width=13)} "
             f"{fixed(math.degrees(e.paper_orientation_rmse), 1, width=6)}")
-    lines.append("  (RMSE: over all runs; paper-RMSE: √(CW² + CCW²) of the mean errors, as Table 3)")
-    try:
-        tests = result.t_tests("small_angle", "exact")
-    except ValueError as why:
-        lines.append(f"(no paired t-tests: {why})")
-        return "\n".join(lines)
-    lines.append("Paired t-tests, small_angle vs exact (Table 4):")
-    for (quantity, direction), (t, df, p) in tests.items():
-        lines.append(f"  {quantity:11} {direction.upper():4} t = {t:+9.3f}  df = {df:3d}  p = {p:.3g}")
+    lines.append("  (pose errors on fresh laps, not the ones fitted; RMSE: over all of them; "
+                 "paper-RMSE: √(CW² + CCW²) of the mean errors, as Table 3)")
+    for a, b in (("small_angle", "paper"), ("exact", "paper")):
+        try:
+            tests = result.t_tests(a, b)
+        except ValueError as why:
+            lines.append(f"(no paired t-tests: {why})")
+            return "\n".join(lines)
+        lines.append(f"Paired t-tests, {a} vs {b} (Table 4), on the fresh laps:")
+        for (quantity, direction), (t, df, p) in tests.items():
+            lines.append(f"  {quantity:11} {direction.upper():4} t = {fixed(t, 2, sign=True, width=9)}  "
+                         f"df = {df:3d}  {p_value(p)}")
     return "\n".join(lines)
+
+
+def p_value(p):
+    """A p-value as the paper prints it, to the digits that matter: ``p < 0.001`` or ``p = 0.042``.
+
+    >>> p_value(3e-12), p_value(0.04213)
+    ('p < 0.001', 'p = 0.042')
+    """
+    return "p < 0.001" if p < 0.001 else f"p = {p:.3f}"
 
 
 def format_track_table1(kit, paper):

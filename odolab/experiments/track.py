@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import stats
@@ -36,13 +36,17 @@ from odolab.sensors import INCREMENTS_PER_REV_CAR, Gyro, Stargazer
 
 @dataclass(frozen=True)
 class TrackRun:
-    """One lap: its direction, log, and the Stargazer's start and end readings (m, rad)."""
+    """One lap: its direction, log, and the Stargazer's start and end readings (m, rad).
+
+    The readings are relative to ``origin``, the car's own slot in the shared world (the
+    log's poses are in the world frame: subtract ``origin`` to compare them).
+    """
 
     direction: str
     log: DriveLog
     start: np.ndarray
     end: np.ndarray
-
+    origin: np.ndarray
 
 def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None, straight=1.5,
                radius=0.75, runs=30, speed=1.0, noise="default", seed=0, progress=False, model="physics"):
@@ -76,7 +80,7 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     origin = np.array([[0.0, SPACING * i, 0.0] for i in range(len(directions))])
     starts = sg.read(np.array([log.pose[0] for log in logs])) - origin
     ends = sg.read(np.array([log.pose[-1] for log in logs])) - origin
-    return [TrackRun(d, log, s, e) for d, log, s, e in zip(directions, logs, starts, ends)]
+    return [TrackRun(d, log, s, e, o) for d, log, s, e, o in zip(directions, logs, starts, ends, origin)]
 
 
 def _lap(direction):
@@ -92,7 +96,7 @@ def _to_track_frame(run, xy):
 def true_turn(run, source="stargazer"):
     """The lap's true heading change (rad): from the Stargazer's two readings, or the gyro."""
     if source == "gyro":
-        return float(np.sum(run.log.gyro[:-1] * np.diff(run.log.time)))
+        return float(np.sum(run.log.gyro[1:] * np.diff(run.log.time)))      # sample k: rate over (t_k-1, t_k]
     if source != "stargazer":
         raise ValueError(f"source must be 'stargazer' or 'gyro', got {source!r}")
     return float(_lap(run.direction) + wrap_angle(run.end[2] - run.start[2] - _lap(run.direction)))
@@ -195,13 +199,19 @@ def _end_unwrapped(run):
 
 @dataclass(frozen=True)
 class TrackResult:
-    """The whole track protocol: truth, steering fit, runs, and every method's outcome."""
+    """The whole track protocol: truth, steering fit, laps, and every method's outcome.
+
+    ``runs`` are the calibration laps (Table 1 and Fig. 10 show them); every method is
+    judged on ``fresh`` laps of the same car with new seeds (``errors``: its pose errors
+    there, Tables 3–4 and Figs. 8–9), never on the laps it was fitted to.
+    """
 
     truth: dict
     straight: float
     radius: float
     steering: SteeringFit
     runs: tuple
+    fresh: tuple
     calibrations: dict
     errors: dict
     elapsed_s: float
@@ -213,7 +223,7 @@ class TrackResult:
         the track frame; θ is the heading change less the lap's ±360°);
         ``"before"``: where the uncalibrated odometry says it ended.
         """
-        errors = self.errors["uncalibrated"]
+        errors = pose_errors(self.runs, self.calibrations["uncalibrated"].geometry)
         out = {"stargazer": {}, "before": {}}
         for direction in ("cw", "ccw"):
             runs = [r for r in self.runs if r.direction == direction]
@@ -226,12 +236,20 @@ class TrackResult:
                 out[key][direction] = (*xy.mean(axis=0), float(np.degrees(th.mean())))
         return out
 
+    def lap_end_offset(self, direction):
+        """Mean distance (m) of the calibration laps' true final positions past the start line
+        (negative: short), along the direction the lap started in, from the Stargazer's readings."""
+        runs = [r for r in self.runs if r.direction == direction]
+        along = 1.0 if direction == "ccw" else -1.0                 # CCW laps start along +x, CW along −x
+        return float(np.mean([along * _to_track_frame(r, r.end[:2])[0] for r in runs]))
+
     def paths(self, direction, methods=("uncalibrated", "small_angle", "exact")):
         """Fig. 10's lines for the first run of ``direction``: its true path (n, 3) and
         {method: the odometric path (n, 3) with that method's geometry} (m, rad)."""
         run = next(r for r in self.runs if r.direction == direction)
-        return run.log.pose, {name: cal.odometry_path(run.log.counts, run.start, self.calibrations[name].geometry,
-                                                      INCREMENTS_PER_REV_CAR) for name in methods}
+        odometry = {name: cal.odometry_path(run.log.counts, run.start, self.calibrations[name].geometry,
+                                            INCREMENTS_PER_REV_CAR) for name in methods}
+        return run.log.pose - run.origin, odometry
 
     def t_tests(self, a="small_angle", b="exact"):
         """Paired t-tests (scipy.stats.ttest_rel) of method ``a`` against ``b``, per direction.
@@ -306,17 +324,19 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
         true = nominal.with_errors(E_b, E_d)
     truth = {"E_b": true.tread / nominal.tread, "E_d": true.right_wheel_diameter / true.left_wheel_diameter}
     steering = Steering(offset=steering_offset)
-    seeds = np.random.SeedSequence(seed).generate_state(2)
+    seeds = np.random.SeedSequence(seed).generate_state(3)
     if model == "kinematic":
         fit = steering_fit or SteeringFit(np.zeros(0), np.zeros(0), np.zeros(0), steering)
     else:
         fit = steering_fit or steering_calibration(steering, nominal, true, noise=noise, seed=int(seeds[0]))
-    laps = track_runs(true, nominal, steering=steering, belief=fit.belief, straight=straight,
-                      radius=radius, runs=runs, speed=speed, noise=noise, seed=int(seeds[1]),
-                      progress=progress, model=model)
+    laps, fresh = (track_runs(true, nominal, steering=steering, belief=fit.belief, straight=straight,
+                              radius=radius, runs=runs, speed=speed, noise=noise, seed=int(s),
+                              progress=progress, model=model) for s in seeds[1:])
     calibrations = calibrate_all(laps, nominal, straight, radius, orientation)
-    errors = {name: pose_errors(laps, c.geometry) for name, c in calibrations.items()}
-    return TrackResult(truth, straight, radius, fit, tuple(laps), calibrations,
+    gyro = cal.fit_exact(laps_summary(laps, nominal, straight, radius, "gyro"))     # the same, on gyro headings
+    calibrations["gyro_exact"] = replace(gyro, method="gyro_exact")
+    errors = {name: pose_errors(fresh, c.geometry) for name, c in calibrations.items()}
+    return TrackResult(truth, straight, radius, fit, tuple(laps), tuple(fresh), calibrations,
                        errors, time.perf_counter() - start)
 
 

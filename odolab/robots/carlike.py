@@ -25,9 +25,17 @@ import pymunk
 
 from odolab._validate import Range, bounded
 from odolab.kinematics.geometry import CarGeometry
+from odolab.kinematics.odometry import wrap_angle
 from odolab.physics.contacts import GRAVITY, ROBOT_GROUP
 from odolab.robots.computer import CONTROL_PERIOD, Computer
 from odolab.tracks import STRAIGHT
+
+BRAKE = 1.0
+"""Deceleration (m/s²) of the car computer's approach to a segment's end: v = √(2·a·remaining)."""
+SPEED_GAIN = 4.0
+"""Gain of the throttle's speed feedback (dimensionless): u = (v + K·(v − v_encoders)) / (r·ω_free)."""
+_CREEP = 0.02
+"""Slowest speed (m/s) of the approach, so the car never stalls short of the end."""
 
 
 @dataclass(frozen=True)
@@ -86,11 +94,15 @@ def ackermann(delta, wheelbase, track):
 
 
 class CarComputer(Computer):
-    """The cars' computers: rear encoders, a gyro, the steering servo and an open-loop throttle.
+    """The cars' computers: rear encoders, a gyro, the steering servo and the throttle.
 
     Curvatures become steering commands through ``steering_belief``, the
     :class:`Steering` map the computer believes in (from the preliminary
-    calibration, Fig. 7), with the nominal wheelbase: tan δ = L·κ.
+    calibration, Fig. 7), with the nominal wheelbase: tan δ = L·κ.  The steering
+    is open loop, as in the paper; the throttle holds the segment's speed from the
+    encoders and brakes on the approach law v = √(2·a·remaining) (:data:`BRAKE`), so
+    the car stops where its odometry says the lap ends, as a real test's car does.
+    The gyro reads the chassis's mean yaw rate over each control cycle.
     """
 
     def __init__(self, cars, increments_per_rev, *, steering_belief, gyro, method="midpoint"):
@@ -104,18 +116,28 @@ class CarComputer(Computer):
         self.belief, self.gyro = steering_belief, gyro
         self.throttle = np.zeros(len(cars))
         self.curvature = np.full(len(cars), np.nan)
+        self.measured = np.zeros(len(cars))
+        self.heading = self.body_states()[:, 0].copy()
+
+    def read(self):
+        dx, dth = super().read()
+        self.measured = dx / CONTROL_PERIOD                     # the encoders' speed (m/s)
+        return dx, dth
 
     def command(self, kind, remaining, sign, top, curvature):
         changed = np.flatnonzero(curvature != self.curvature)
         for i in changed:
             self.robots[i].steer(self.belief.command(np.arctan(self.wheelbase[i] * curvature[i])))
         self.curvature = curvature.copy()
-        self.motors(np.where(kind == STRAIGHT, sign * top, 0.0))
+        approach = np.sqrt(2 * BRAKE * np.maximum(remaining, 0.0))       # v = √(2·a·remaining)
+        speed = np.minimum(top, np.maximum(approach, _CREEP))
+        self.motors(np.where(kind == STRAIGHT, sign * speed, 0.0))
 
     def motors(self, speed):
-        """Open-loop throttle for ``speed`` (m/s, 0 brakes); DC motor torque via open differentials."""
-        target = speed / (self.wheel_radius * self.free)
-        self.throttle = np.minimum(target, self.throttle + self.ramp)   # the ESC's soft start
+        """Throttle for ``speed`` (m/s; 0 brakes to a stop): feed-forward plus the encoders' speed
+        error, a negative throttle braking; DC motor torque through the open differential."""
+        target = (speed + SPEED_GAIN * (speed - self.measured)) / (self.wheel_radius * self.free)
+        self.throttle = np.minimum(target, np.maximum(self.throttle, 0.0) + self.ramp)   # the ESC's soft start
         wheels = self.solver.omega[self.wheels]
         voltage = self.throttle - (wheels[:, 0] + wheels[:, 1]) / (2 * self.free)
         torque = self.stall * np.clip(voltage, -1.0, 1.0)                # τ = τ_stall (u − ω/ω_free)
@@ -123,8 +145,9 @@ class CarComputer(Computer):
 
     def sample(self):
         rec = self.body_states()
-        return {**super().sample(), "pose": self.reference_pose(self.rear, rec),
-                "gyro": self.gyro.read(rec[:, 5])}
+        rate = wrap_angle(rec[:, 0] - self.heading) / CONTROL_PERIOD     # mean yaw rate of the last cycle
+        self.heading = rec[:, 0].copy()
+        return {**super().sample(), "pose": self.reference_pose(self.rear, rec), "gyro": self.gyro.read(rate)}
 
 
 class CarLikeRobot:
@@ -165,8 +188,8 @@ class CarLikeRobot:
         box.filter = pymunk.ShapeFilter(group=ROBOT_GROUP)
         self.world.space.add(self.chassis, box)
         front_x = t.wheelbase - b.cg_ahead
-        rear_load = b.mass * GRAVITY * b.cg_ahead / t.wheelbase / 2
-        front_load = b.mass * GRAVITY / 2 - rear_load
+        front_load = b.mass * GRAVITY * b.cg_ahead / t.wheelbase / 2     # moments about the rear axle
+        rear_load = b.mass * GRAVITY / 2 - front_load
         solver = self.world.wheels
         self.front, self.servos = [], []
         for side in (-1.0, 1.0):                        # right, left
