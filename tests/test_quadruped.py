@@ -174,6 +174,18 @@ def test_direct_map_recovers_a_known_speed_map(gain_x, curve_x, gain_w):
     assert np.allclose(fitted.speed(probe), true.speed(probe), atol=1e-9)
 
 
+def test_direct_map_reports_no_motion_on_an_axis_not_commanded():
+    """The paper's GT04 outputs exactly zero on an uncommanded axis: the maps pass through the origin,
+    even when the training walks drift (here 4 mm/s sideways and 0.6 °/s of turn on every walk)."""
+    commands = [(0.2, 0, 0), (0.3, 0, 0), (-0.25, 0, 0), (0, 0.2, 0), (0, 0, 2.3), (0, 0, 3.1)]
+    speeds = [np.tile(c, (500, 1)) for c in commands]
+    drift = np.array([0.0, 0.004, np.radians(0.6)]) * 4.0
+    measured = [np.asarray(c) * 4.0 * 1.05 + drift for c in commands]
+    fitted = direct.fit(speeds, 0.008, measured)
+    assert np.all(fitted.speed(np.array([0.3, 0.0, 0.0]))[1:] == 0.0)
+    assert np.all(fitted.speed(np.zeros(3)) == 0.0)
+
+
 def test_direct_map_needs_distinct_speeds():
     with pytest.raises(ValueError, match="distinct"):
         direct.fit([np.tile([0.2, 0, 0], (10, 1))] * 3, 0.008, np.zeros((3, 3)))

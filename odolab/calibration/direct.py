@@ -3,9 +3,10 @@
 This is the baseline of the quadruped paper ("German Team 2004", after the
 rUNSWift polynomial fit): from training walks of one constant command each,
 fit for every axis a polynomial from the commanded to the actual mean speed
-(forward and turn: degree 2, sideways: degree 1, as three distinct commands
-per axis allow), then report as odometry the mapped command integrated over
-time.  :func:`fit` and :func:`path` work on any sampled speed signal, so the
+(forward and turn: degree 2, sideways: degree 1, as the training commands per
+axis allow) *through the origin*, so an axis that was not commanded moves by
+exactly nothing, as the paper's GT04 reports; then report as odometry the mapped
+command integrated over time.  :func:`fit` and :func:`path` work on any sampled speed signal, so the
 same kind of map can be fitted to and applied on the commands (the paper's
 baseline) or the walking engine's internal ramped speed (a stronger variant
 that knows the engine's latency and ramps).
@@ -42,8 +43,9 @@ def fit(speeds, dt, measured, degrees=DEGREES):
     the commands for the paper's baseline, the engine's internal speed for the
     stronger variant — held for ``dt`` s each; ``measured`` (n, 3) the
     displacements (m, m, rad) measured after the walks.  Per axis the
-    coefficients a_k of actual = Σ a_k·v^k solve Σ_k a_k ∫ v_i^k dt = measured_i
-    (for walks of one constant command: actual mean speed = measured / duration).
+    coefficients a_k (k = 1 … degree: no constant term, so zero command maps to zero
+    speed) of actual = Σ a_k·v^k solve Σ_k a_k ∫ v_i^k dt = measured_i in the least-squares
+    sense (for walks of one constant command: actual mean speed = measured / duration).
     """
     measured = np.asarray(measured, dtype=float)
     if measured.shape != (len(speeds), 3):
@@ -51,12 +53,12 @@ def fit(speeds, dt, measured, degrees=DEGREES):
     speeds = [np.asarray(s, dtype=float) for s in speeds]
     axes = []
     for i, degree in enumerate(degrees):
-        design = np.array([[np.sum(s[:, i] ** k) * dt for k in range(degree + 1)] for s in speeds])
-        coef, _, rank, _ = np.linalg.lstsq(design, measured[:, i], rcond=None)
-        if rank <= degree:
-            raise ValueError(f"a degree-{degree} map of axis {i} needs walks at {degree + 1} distinct "
-                             f"speeds, got rank {rank}")
-        axes.append(Polynomial(coef))
+        design = np.array([[np.sum(s[:, i] ** k) * dt for k in range(1, degree + 1)] for s in speeds])
+        coef, _, rank, _ = np.linalg.lstsq(design, measured[:, i], rcond=None)   # Σ_k a_k ∫v^k dt = S
+        if rank < degree:
+            raise ValueError(f"a degree-{degree} map of axis {i} through the origin needs walks at "
+                             f"{degree} distinct non-zero speeds, got rank {rank}")
+        axes.append(Polynomial(np.r_[0.0, coef]))
     return DirectMap(tuple(axes))
 
 
