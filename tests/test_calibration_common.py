@@ -49,7 +49,8 @@ def _ideal_dataset(path):
     return Dataset(path, "ideal twin", metadata, runs)
 
 
-RECORDED_PATH = {"umbmark": "square", "jung_chung": "square", "least_squares": "square", "line_spin": "line_spin"}
+RECORDED_PATH = {"umbmark": "square", "heading_inversion": "square", "least_squares": "square",
+                 "line_spin": "line_spin"}
 
 
 @pytest.mark.parametrize("name", [n for n in registry.TRACK if n != "uncalibrated"])

@@ -66,7 +66,7 @@ def test_simulated_runs_exported_and_read_back_calibrate_the_same(tmp_path):
     memory = optiodom.Dataset("sim", "memory", metadata, runs)
     folder = optiodom.write_dataset(tmp_path, "sim", metadata, runs)
     disk = optiodom.read_dataset(folder)
-    for method in ("umbmark", "jung_chung", "least_squares"):
+    for method in ("umbmark", "heading_inversion", "least_squares"):
         a, b = recorded.calibrate(memory, method), recorded.calibrate(disk, method)
         assert a.geometry.wheel_base == pytest.approx(b.geometry.wheel_base, rel=1e-12)
         assert np.allclose(a.geometry.wheel_diameters, b.geometry.wheel_diameters, rtol=1e-12)

@@ -5,9 +5,13 @@ Every method is a function ``fit_<name>(dataset, runs)`` that returns the
 lists them; :mod:`odolab.experiments.recorded` runs them, on all runs or held out):
 
 ``umbmark``        Borenstein & Feng's square formulas (:mod:`~odolab.calibration.umbmark`);
-``jung_chung``     the orientation-error method for a differential drive: the final
-                   heading errors of the CW and CCW squares, inverted exactly
-                   (:func:`~odolab.calibration.carlike.solve_headings`);
+``heading_inversion``  the orientation-error idea for a differential drive, solved exactly: a
+                   run's heading change is linear in its wheel travels, so the final headings
+                   of the CW and CCW squares give D_R/b and D_L/b by a 2 × 2 linear solve
+                   (:func:`~odolab.calibration.carlike.solve_headings`; the linear formulation
+                   of odometry calibration is Antonelli, Chiaverini & Fusco, IEEE T-RO 2005).
+                   It is in the spirit of Jung & Chung's orientation-error method but is not
+                   their published formulas;
 ``line_spin``      the TwinCAT paper's Eqs. (15)–(16) on a straight-and-spin (Ivanjko) path;
 ``least_squares``  every sample of every run against the ground truth, and each run's
                    final position with the weight :data:`END_WEIGHT`, with
@@ -95,7 +99,7 @@ def fit_umbmark(dataset, runs):
     return LogGeometry((g.right_wheel_diameter, g.left_wheel_diameter), g.wheel_base)
 
 
-def fit_jung_chung(dataset, runs):
+def fit_heading_inversion(dataset, runs):
     square_side(dataset)
     cw, ccw = halves(runs, dataset.path)
     m = dataset.metadata

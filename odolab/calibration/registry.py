@@ -42,7 +42,7 @@ TRACK = {
 
 RECORDED = {
     "umbmark": Method(recorded.fit_umbmark, "UMBmark (Borenstein & Feng)", "#D55E00", diff_only=True),
-    "jung_chung": Method(recorded.fit_jung_chung, "orientation errors, exact inversion", "#CC79A7",
+    "heading_inversion": Method(recorded.fit_heading_inversion, "final headings, exact linear inversion", "#CC79A7",
                          diff_only=True),
     "line_spin": Method(recorded.fit_line_spin, "line and spin, Eqs. (15)–(16)", "#56B4E9", diff_only=True),
     "least_squares": Method(recorded.fit_least_squares, "least squares on the whole runs", "#009E73"),
