@@ -41,17 +41,23 @@ class DiffDriveErrors:
 
 
 @dataclass(frozen=True)
-@bounded(roughness=Range(0.0, 0.5), mu=Range(0.0, 2.0, low_open=True))
+@bounded(roughness=Range(0.0, 0.5), mu=Range(0.0, 2.0, low_open=True), texture=Range(0.0, 0.02),
+         texture_length=Range(0.005, 1.0, "m"))
 class FloorNoise:
     """Non-systematic disturbances from the floor.
 
     ``roughness`` is the relative standard deviation of each wheel's normal load
     (bumps that unload a wheel for a step), in [0, 0.5]; ``mu`` the floor's
-    friction coefficient, in (0, 2].
+    friction coefficient, in (0, 2]; ``texture`` the relative standard deviation of a
+    wheel's effective rolling radius over the floor (dust, seams, unevenness: a fixed
+    random field with correlation length ``texture_length`` m, drawn from the seed), in
+    [0, 0.02].  The texture makes repeated runs differ: each meets another part of the floor.
     """
 
     roughness: float = 0.0
     mu: float = 0.8
+    texture: float = 0.005
+    texture_length: float = 0.05
 
 
 @dataclass(frozen=True)

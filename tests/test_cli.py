@@ -31,7 +31,7 @@ def test_line_spin_json_recovers_other_values(capsys):
     assert out["calibrated_wheel_diameter_mm"] == pytest.approx(99.2, abs=0.1)
     assert out["calibrated_wheel_base_mm"] == pytest.approx(561.0, abs=0.5)
     assert out["linear_error_pct_before"] == pytest.approx(100 * (1 - 99.2 / 100) / (99.2 / 100), abs=0.15)
-    assert abs(out["linear_error_pct_after"]) < 0.05 and abs(out["angular_error_pct_after"]) < 0.05
+    assert abs(out["linear_error_pct_after"]) < 0.1 and abs(out["angular_error_pct_after"]) < 0.1   # two graduations
 
 
 @pytest.mark.parametrize("args, needle", [

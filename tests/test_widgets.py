@@ -20,4 +20,4 @@ def test_track_app_reruns_with_new_errors():
     second = app.run()
     assert not app.button.disabled and app.progress.value == 2
     assert second.truth["E_b"] != first.truth["E_b"]
-    assert abs(second.calibrations["exact"].E_b - second.truth["E_b"]) < 2e-3
+    assert abs(second.calibrations["exact"].E_b - second.truth["E_b"]) < 5e-3      # one lap each way

@@ -136,3 +136,35 @@ def test_geometry_rejects_bad_input(kwargs, name):
 def test_errors_reject_out_of_range():
     with pytest.raises(ValueError, match="wheel_base"):
         DiffDriveErrors(wheel_base=0.5)
+
+
+def test_non_systematic_errors_differ_from_run_to_run_with_the_seed():
+    """The floor's texture is fixed per seed and met differently by every run: repeated runs scatter."""
+    from odolab.experiments import drive_once, run_tests
+    icy = [FloorPatch(-1.0, -1.0, 3.0, 1.0, mu=0.05)]
+    pens = [np.hypot(*np.ptp(drive_once(tracks.line(1.0, 1.5), patches=icy, seed=s).pose[[0, -1], :2], axis=0))
+            for s in range(3)]
+    assert np.ptp(pens) > 1e-3
+    (line,) = run_tests([("line", 1.0, 0.05)], DiffDriveGeometry(), DiffDriveGeometry(), runs=3, seed=1)
+    true = [np.hypot(*(log.pose[-1, :2] - log.pose[0, :2])) for log in line.logs]
+    assert np.ptp(true) > 1e-4                               # a tenth of a millimetre between repeats
+
+
+def test_the_floor_texture_moves_a_car_lap_by_millimetres():
+    from dataclasses import replace
+
+    from odolab.experiments.steering import NOISE
+    from odolab.experiments.track import track_runs
+    from odolab.kinematics.geometry import CarGeometry
+    ends = {}
+    for texture in (0.0, 0.005):
+        (lap, _) = track_runs(CarGeometry(), runs=1, noise=replace(NOISE["none"], texture=texture), seed=3)
+        ends[texture] = lap.log.pose[-1, :2]
+    assert np.hypot(*(ends[0.0] - ends[0.005])) > 1e-3
+
+
+def test_a_texture_free_floor_changes_nothing():
+    a, b = World(seed=4), World(seed=4, texture=0.0)
+    assert a.texture is None and b.texture is None
+    with pytest.raises(ValueError, match="texture must be in"):
+        World(texture=0.5)

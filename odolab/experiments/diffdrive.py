@@ -119,7 +119,8 @@ def drive_once(program, true=None, nominal=DiffDriveGeometry(), *, mu=0.8, patch
     ``true`` is the physical geometry (default: the nominal one); ``mu``,
     ``patches`` and ``roughness`` describe the floor (see :class:`~odolab.world.World`).
     """
-    world = World(dt=setup.dt, mu=mu, patches=patches, roughness=roughness, seed=seed)
+    world = World(dt=setup.dt, mu=mu, patches=patches, roughness=roughness, seed=seed,
+                  texture=setup.floor.texture, texture_length=setup.floor.texture_length)
     robot = DiffDriveRobot(world, nominal, true)
     (log,) = drive([robot], [program], increments_per_rev=setup.increments_per_rev, method=setup.method)
     return log
@@ -134,7 +135,8 @@ def _drive_batch(programs, nominal, true, seed, setup, progress, model):
     if model not in MODELS:
         raise ValueError(f"model must be one of {MODELS}, got {model!r}")
     if model == "physics":
-        world = World(dt=setup.dt, mu=setup.floor.mu, roughness=setup.floor.roughness, seed=seed)
+        world = World(dt=setup.dt, mu=setup.floor.mu, roughness=setup.floor.roughness, seed=seed,
+                      texture=setup.floor.texture, texture_length=setup.floor.texture_length)
         robots = [DiffDriveRobot(world, nominal, true, position=(0.0, ROBOT_SPACING * i),
                                  caster_angle=world.rng.uniform(-np.pi, np.pi)) for i in range(len(programs))]
     else:

@@ -33,7 +33,8 @@ class TrackNoise:
     ``placement_*``: how exactly the car is put on the start line; ``roughness``:
     normal-load bumps of the floor; ``steer_jitter``: the servo's deadband error
     per steering command; ``stargazer_*``: the pose sensor's repeatability;
-    ``gyro_*``: the gyro's bias and sample noise.
+    ``gyro_*``: the gyro's bias and sample noise; ``texture``: how much the rear wheels'
+    rolling radius varies over the floor (see :class:`~odolab.physics.contacts.FloorTexture`).
     """
 
     placement_xy: float = 0.005
@@ -44,10 +45,11 @@ class TrackNoise:
     stargazer_theta: float = np.radians(0.5)
     gyro_bias: float = 0.002
     gyro_noise: float = 0.01
+    texture: float = 0.005
 
 
 NOISE = {"default": TrackNoise(),
-         "none": TrackNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)}
+         "none": TrackNoise(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)}
 """Named noise settings: the CLI's ``--noise none|default``."""
 
 
@@ -91,7 +93,7 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
     """
     noise = noise_setting(noise)
     check_range("speed", speed, 0.05, 3.0, unit="m/s")
-    world = World(dt=DT, roughness=noise.roughness, seed=seed)
+    world = World(dt=DT, roughness=noise.roughness, seed=seed, texture=noise.texture)
     cars = [CarLikeRobot(world, nominal, true, steering, position=(0.0, SPACING * i))
             for i in range(len(commands))]
     # A reference map whose inverse returns each command for the curvature we program.

@@ -61,7 +61,8 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     check_range("speed", speed, 0.05, 5.0, unit="m/s")
     noise = noise_setting(noise)
     belief = steering if belief is None else belief
-    world = World(dt=DT, roughness=noise.roughness, seed=seed) if model == "physics" else IdealWorld(DT, seed)
+    world = (World(dt=DT, roughness=noise.roughness, seed=seed, texture=noise.texture) if model == "physics"
+             else IdealWorld(DT, seed))
     rng = world.rng
     robot = CarLikeRobot if model == "physics" else IdealCar
     directions = ["cw"] * runs + ["ccw"] * runs

@@ -66,3 +66,34 @@ def friction_circle(p, limit):
     """
     size = np.hypot(p[..., 0], p[..., 1])
     return p * np.minimum(1.0, limit / np.maximum(size, 1e-300))[..., None]     # p · min(1, limit/|p|)
+
+
+class FloorTexture:
+    """A floor's texture: where a wheel rolls, it covers a little more or less ground per turn.
+
+    Dust, seams, carpet pile and the floor's own unevenness make a wheel's effective rolling
+    radius vary along its path: r_eff = r (1 + ε(x, y)).  ε is a Gaussian random field with
+    standard deviation ``sigma`` and correlation length ``length`` (m), the sum of ``modes``
+    plane waves of random direction and phase (wave numbers around 2π/``length``), drawn once
+    from the world's generator: the floor is fixed, and robots that take other routes, or start
+    a little elsewhere, meet other parts of it.
+
+    >>> import numpy as np
+    >>> texture = FloorTexture(np.random.default_rng(0), sigma=0.002, length=0.05)
+    >>> values = texture.at(np.random.default_rng(1).uniform(0, 20, (20000, 2)))
+    >>> bool(abs(values.std() - 0.002) < 2e-4), bool(abs(values.mean()) < 1e-4)
+    (True, True)
+    """
+
+    def __init__(self, rng, sigma, length, modes=32):
+        self.sigma, self.length = float(sigma), float(length)
+        angle = rng.uniform(0.0, 2 * np.pi, modes)
+        k = 2 * np.pi / self.length * rng.uniform(0.5, 1.5, modes)
+        self._k = np.stack([k * np.cos(angle), k * np.sin(angle)])       # (2, modes) 1/m
+        self._phase = rng.uniform(0.0, 2 * np.pi, modes)
+        self._amplitude = self.sigma * np.sqrt(2.0 / modes)
+
+    def at(self, xy):
+        """ε at points (..., 2) (m): the relative change of a wheel's rolling radius there."""
+        xy = np.asarray(xy, dtype=float)
+        return self._amplitude * np.cos(xy @ self._k + self._phase).sum(axis=-1)   # σ √(2/M) Σ cos(k·p + φ)

@@ -230,10 +230,17 @@ class _Rows:
         c = static
         world = traction.world
         self.static = c
-        self.body, self.inv_m, self.radius = c.body, c.inv_m, c.radius
-        self.spin, self.inv_spin, self.r_inv_spin = c.spin, c.inv_spin, c.r_inv_spin
+        self.body, self.inv_m = c.body, c.inv_m
+        self.spin, self.inv_spin = c.spin, c.inv_spin
         turn = np.exp(1j * rec[:, 0])                          # e^{iθ}: every body's rotation
         self.offset = turn[c.body] * c.anchor                 # r = e^{iθ}·anchor: contact − body (m)
+        contact = ((rec[:, 1] + 1j * rec[:, 2])[c.body] + self.offset).view(float).reshape(-1, 2)  # (m)
+        if world.texture is None:
+            self.radius, self.r_inv_spin, r2_inv_spin = c.radius, c.r_inv_spin, c.r2_inv_spin
+        else:                                                  # r_eff = r (1 + ε(x, y)): the floor's texture
+            self.radius = c.radius * (1.0 + world.texture.at(contact))
+            self.r_inv_spin = self.radius * c.inv_spin
+            r2_inv_spin = self.radius * self.r_inv_spin
         rolling = turn[c.axis_body] * c.axis                  # n = e^{iθ}·axis: rolling direction
         moment = np.conj(self.offset) * rolling               # conj(r)·n = r·n + i (r×n)
         jac = np.empty((len(c.body), 2, 3))
@@ -243,10 +250,9 @@ class _Rows:
         arm = moment.view(float).reshape(-1, 2)[:, ::-1]      # lever arms of the rolling, sideways rows
         k = c.split_inv_mass[:, None] + c.split_inv_moment[:, None] * arm * arm   # K = n_b/m + n_b·arm²/I
         self.inv_k_held = 1.0 / k                              # wheel held by its motor
-        k[:, 0] += c.r2_inv_spin                               # + r_w²/I_w: the wheel's spin too
+        k[:, 0] += r2_inv_spin                                 # + r_w²/I_w: the wheel's spin too
         self.inv_k_free = 1.0 / k                              # wheel turning freely
-        contact = (rec[:, 1] + 1j * rec[:, 2])[c.body] + self.offset    # contact points (m)
-        self.limit = friction_force(world, c.load, contact.view(float).reshape(-1, 2)) * dt  # μ·N·dt
+        self.limit = friction_force(world, c.load, contact) * dt   # μ·N·dt
         self.motor_limit = c.tau_max * dt
         # ω_ref + k_p (φ_ref − φ): a stepper also tracks its reference angle
         self.omega_ref = traction.omega_ref + c.position_gain * (traction.phi_ref - traction.phi)

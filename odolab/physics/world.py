@@ -21,6 +21,7 @@ import pymunk
 
 from odolab._validate import check_finite, check_range, check_seed
 from odolab.physics.bodies import BodyBatch
+from odolab.physics.contacts import FloorTexture
 from odolab.physics.wheels import WheelSolver
 
 
@@ -63,14 +64,22 @@ class World:
     roughness : float
         Relative standard deviation of the normal load that floor bumps cause
         (0 = perfectly flat floor, at most 0.5).  Drawn afresh every step.
+    texture : float
+        Relative standard deviation of the wheels' effective rolling radius over the floor's
+        texture (a fixed random field, see :class:`~odolab.physics.contacts.FloorTexture`),
+        in [0, 0.02]; 0 = an ideal floor.
+    texture_length : float
+        Correlation length of the texture (m), in [0.005, 1].
     seed : int
         Seed of the world's single random generator :attr:`rng`.
     """
 
-    def __init__(self, dt=0.005, mu=0.8, patches=(), roughness=0.0, seed=0):
+    def __init__(self, dt=0.005, mu=0.8, patches=(), roughness=0.0, seed=0, texture=0.0, texture_length=0.05):
         check_range("dt", dt, 0.0, 0.02, low_open=True)
         check_range("mu", mu, 0.0, 2.0, low_open=True)
         check_range("roughness", roughness, 0.0, 0.5)
+        check_range("texture", texture, 0.0, 0.02)
+        check_range("texture_length", texture_length, 0.005, 1.0, unit="m")
         check_seed(seed)
         self.dt = float(dt)
         self.mu = float(mu)
@@ -82,6 +91,8 @@ class World:
         self._patch_mu = np.array([p.mu for p in self.patches])
         self.roughness = float(roughness)
         self.rng = np.random.default_rng(seed)
+        self.texture = FloorTexture(self.rng, texture, texture_length) if texture > 0 else None
+        """The floor's texture (None for an ideal floor)."""
         self.space = pymunk.Space()
         self.space.gravity = (0.0, 0.0)
         self.time = 0.0
