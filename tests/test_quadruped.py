@@ -331,3 +331,17 @@ def test_protocol_on_walks_walked_before_gives_the_same_result():
     assert reused.mbo_over_direct == fresh.mbo_over_direct
     with pytest.raises(ValueError, match="walks"):
         qx.quadruped_protocol(walks=(walks[0],))
+
+
+def test_joint_sensors_read_the_gearboxs_play_which_the_leg_model_lacks():
+    """The simulated robot is richer than MBO's model: each joint sensor reads the motor side of
+    a gearbox with play, off by half of it in the direction the joint moves."""
+    walk = [("forward", (qx.paper_instruction((200, 0, 0), 2000),))]
+    exact = qx.WalkSetup(backlash=0.0, joint_noise=0.0, joint_resolution=0.0)
+    played = qx.WalkSetup(backlash=0.02, joint_noise=0.0, joint_resolution=0.0)
+    (a,), (b,) = qx.walk(walk, exact, seed=1), qx.walk(walk, played, seed=1)
+    gap = np.abs(b.angles - a.angles)
+    moving = gap > 1e-9
+    assert moving.mean() > 0.5 and np.allclose(gap[moving], 0.01)
+    with pytest.raises(ValueError, match="backlash must be in"):
+        qx.WalkSetup(backlash=0.5)

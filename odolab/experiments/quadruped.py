@@ -119,6 +119,10 @@ class WalkSetup:
     factor drawn from ``patch_factor``.  Each walk's servo wear is drawn from
     ``wear``.  ``joint_resolution``/``joint_noise`` (rad) describe the joint
     sensors, ``camera_xy`` (m) and ``camera_theta`` (rad) the overhead camera.
+    ``backlash`` (rad) is the play of each joint's gearbox: the joint sensor sits on the
+    motor side, so it reads the leg's angle off by half the play, in the direction the
+    joint is moving — something the leg model that MBO fits (a fixed zero offset per
+    joint) cannot represent.
     """
 
     floor: object = "carpet"
@@ -133,6 +137,7 @@ class WalkSetup:
     camera_xy: float = 0.02
     camera_theta: float = float(np.radians(5.0))
     dt: float = 0.004
+    backlash: float = 0.01
 
     def __post_init__(self):
         floor_mu(self.floor)
@@ -144,6 +149,7 @@ class WalkSetup:
         lo, hi = self.patch_factor
         check_range("patch_factor low", lo, 0.0, 1.0, low_open=True)
         check_range("patch_factor high", hi, lo, 2.0)
+        check_range("backlash", self.backlash, 0.0, 0.1, unit="rad")
         periods = JOINT_PERIOD / self.dt
         if abs(periods - round(periods)) > 1e-9:
             raise ValueError(f"dt must divide the joint sensors' period {JOINT_PERIOD} s, got {self.dt!r}")
@@ -219,7 +225,8 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
                 current[j] = step
                 instr = sequences[j][1]
                 robot.walk(instr[step].command if step < len(instr) else (0.0, 0.0, 0.0))
-        record["angles"][k] = sensors.read(solver.q)
+        motor_side = solver.q + setup.backlash / 2 * np.sign(solver.q_dot)     # the gearbox's play
+        record["angles"][k] = sensors.read(motor_side)
         record["engine"][k] = solver.engine.speed
         record["command"][k] = solver.engine.command
         state = world.bodies.read()[rows]                 # one batch read: angle, x, y, ...
