@@ -5,12 +5,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.optimize import least_squares
 
 from odolab import cli
 from odolab.calibration import direct, mbo
 from odolab.experiments import quadruped as qx
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
-from odolab.kinematics.legs import PAIRS, joint_angles, leg_frame_paw, paw_positions, support_pair
+from odolab.kinematics.legs import PAIRS, forward_kinematics, joint_angles, leg_frame_paw, paw_positions, support_pair
 from odolab.physics.world import World
 from odolab.robots.gait import Engine, Gait, check_command
 from odolab.robots.quadruped import Quadruped
@@ -345,3 +346,22 @@ def test_joint_sensors_read_the_gearboxs_play_which_the_leg_model_lacks():
     assert moving.mean() > 0.5 and np.allclose(gap[moving], 0.01)
     with pytest.raises(ValueError, match="backlash must be in"):
         qx.WalkSetup(backlash=0.5)
+
+
+def test_a_knee_twist_is_a_term_the_triangle_model_cannot_fit():
+    """The simulated legs are richer than MBO's 15 parameters: the best triangle model fitted to
+    twisted legs' paws (least squares over all 15) is still off; with no twist it fits exactly."""
+    rng = np.random.default_rng(4)
+    q = rng.uniform([-0.4, -0.1, 0.3], [0.4, 0.2, 1.4], (200, 4, 3))
+    truth = qx.TRUE_LEGS.to_vector()
+
+    def misfit(twist):
+        target = forward_kinematics(truth, q, twist)
+        fit = least_squares(lambda p: (forward_kinematics(p, q) - target).ravel(), NOMINAL_LEGS.to_vector(),
+                            xtol=1e-12, ftol=1e-12)
+        return np.sqrt(np.mean(fit.fun ** 2))
+
+    assert misfit(0.0) < 1e-7
+    assert misfit(qx.WalkSetup().knee_twist) > 5e-4              # m: more than half a millimetre per paw
+    with pytest.raises(ValueError, match="knee_twist must be in"):
+        qx.WalkSetup(knee_twist=1.0)

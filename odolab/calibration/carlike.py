@@ -87,6 +87,22 @@ def paper(theta_cw, theta_ccw, radius, nominal=CarGeometry()):
                        float(alpha), float(beta), details={"R_m": float(big_r)})
 
 
+def paper_second_order(E_b, E_d):
+    """What Eq. (9) adds to E_b on an ideal stadium lap: E_b·(w − 1), w = (E_d + 1)² / (4·E_d).
+
+    Eq. (8) reads half the CW − CCW heading difference as π·(E_b − 1), but the
+    odometry turns by E_b·w per radian, where w is the mean of the two wheels'
+    scales D_n/D_R and D_n/D_L (their diameters' mean being nominal).  w − 1 ≈
+    (E_d − 1)²/4, so the paper's E_b is off by a *second-order* term (the
+    exact inversion has none):
+
+    >>> round(float(paper_second_order(1.08, 1.08)), 5)     # errors of 8 %
+    0.0016
+    """
+    w = (np.asarray(E_d) + 1) ** 2 / (4 * np.asarray(E_d))     # w = (E_d + 1)² / (4 E_d)
+    return np.asarray(E_b) * (w - 1)
+
+
 def solve_headings(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev, mean_diameter):
     """The exact orientation-error inversion: (D_R, D_L, b) from two opposite laps.
 

@@ -122,7 +122,9 @@ class WalkSetup:
     ``backlash`` (rad) is the play of each joint's gearbox: the joint sensor sits on the
     motor side, so it reads the leg's angle off by half the play, in the direction the
     joint is moving — something the leg model that MBO fits (a fixed zero offset per
-    joint) cannot represent.
+    joint) cannot represent.  ``knee_twist`` (rad) turns every knee's axis about its
+    upper leg (see :mod:`odolab.kinematics.legs`): a bent knee then also moves the paw
+    sideways, a term the 15-parameter triangle model lacks too.
     """
 
     floor: object = "carpet"
@@ -138,6 +140,7 @@ class WalkSetup:
     camera_theta: float = float(np.radians(5.0))
     dt: float = 0.004
     backlash: float = 0.01
+    knee_twist: float = 0.08
 
     def __post_init__(self):
         floor_mu(self.floor)
@@ -150,6 +153,7 @@ class WalkSetup:
         check_range("patch_factor low", lo, 0.0, 1.0, low_open=True)
         check_range("patch_factor high", hi, lo, 2.0)
         check_range("backlash", self.backlash, 0.0, 0.1, unit="rad")
+        check_range("knee_twist", self.knee_twist, -0.3, 0.3, unit="rad")
         periods = JOINT_PERIOD / self.dt
         if abs(periods - round(periods)) > 1e-9:
             raise ValueError(f"dt must divide the joint sensors' period {JOINT_PERIOD} s, got {self.dt!r}")
@@ -206,7 +210,8 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     world = World(dt=setup.dt, mu=setup.mu, patches=patches, roughness=setup.roughness,
                   seed=int(rng.integers(2**32)))
     wear = rng.uniform(*setup.wear, len(sequences))
-    robots = [Quadruped(world, tuple(c), legs=setup.legs, wear=float(w)) for c, w in zip(centres, wear)]
+    robots = [Quadruped(world, tuple(c), legs=setup.legs, wear=float(w), knee_twist=setup.knee_twist)
+              for c, w in zip(centres, wear)]
     sensors = JointSensors(world.rng, setup.joint_resolution, setup.joint_noise)
     schedule = [np.cumsum([0.0] + [i.duration for i in instr]) for _, instr in sequences]
     n_samples = int(round((max(s[-1] for s in schedule) + SETTLE) / JOINT_PERIOD)) + 1

@@ -9,6 +9,10 @@ all angles zero the leg hangs straight down::
     paw  = knee + Ry(q1) Rx(q2) Ry(q3) (0, 0, -L2)  lower leg: length L2
 
 where Ry(a) turns a hanging leg *forward* by a and Rx(b) turns it *outward* by b.
+A real knee's axis need not be square to the upper leg: a *knee twist* τ turns it
+about the upper leg, Ry(q3) → Rz(τ) Ry(q3) Rz(−τ), so a bent knee also moves the
+paw sideways.  MBO's 15-parameter model has no such term (τ = 0 there); the
+simulated robots can carry one (:class:`~odolab.robots.quadruped.Quadruped`).
 The measured joint angles first get the zero corrections of Eq. (1):
 A' = A + A_correction.  Right legs are the mirror images of left legs (y → -y).
 
@@ -66,18 +70,20 @@ def paw_positions(geometry, angles):
     return forward_kinematics(rows.reshape(rows.shape[:1] + (1,) * (q.ndim - 2) + rows.shape[1:]), q)
 
 
-def forward_kinematics(rows, angles):
+def forward_kinematics(rows, angles, knee_twist=0.0):
     """Paws (..., 4, 3) in m from parameter rows (..., 15) and angles (..., 4, 3) in rad.
 
     The leading dimensions broadcast against each other: rows (R, 15) with
     angles (R, 4, 3) pair robot r with its own legs.  The sines and cosines of
     the readings are taken once and combined with the zero corrections by the
     angle-sum identities, so many models cost little more than one.
+    ``knee_twist`` τ (rad, broadcast against (..., 4)) turns the knee's axis
+    about the upper leg; the triangle model itself has τ = 0.
     """
-    return np.stack(paw_coordinates(rows, angles), axis=-1)
+    return np.stack(paw_coordinates(rows, angles, knee_twist), axis=-1)
 
 
-def paw_coordinates(rows, angles):
+def paw_coordinates(rows, angles, knee_twist=0.0):
     """:func:`forward_kinematics` as three arrays x, y, z (..., 4), without stacking them."""
     hx, hy, hz, l1, l3, l2, zero = _per_leg(_floats(rows))
     q = _floats(angles)
@@ -88,7 +94,7 @@ def paw_coordinates(rows, angles):
         c, s = np.ascontiguousarray(cq[..., j]), np.ascontiguousarray(sq[..., j])
         czj, szj = cz[..., j:j + 1], sz[..., j:j + 1]
         cos_sin += [c * czj - s * szj, s * czj + c * szj]   # cos, sin of (A + A_correction), Eq. (1)
-    x, y, z = _chain(*cos_sin, l1, l3, l2)
+    x, y, z = _chain(*cos_sin, l1, l3, l2, knee_twist)
     return hx + x, hy + y * _SIDE.astype(y.dtype), hz + z
 
 
@@ -103,11 +109,17 @@ def leg_frame_paw(q1, q2, q3, l1, l3, l2):
     return _chain(np.cos(q1), np.sin(q1), np.cos(q2), np.sin(q2), np.cos(q3), np.sin(q3), l1, l3, l2)
 
 
-def _chain(c1, s1, c2, s2, c3, s3, l1, l3, l2):
+def _chain(c1, s1, c2, s2, c3, s3, l1, l3, l2, knee_twist=0.0):
     """The triangle model's chain of rotations, from the joints' cosines and sines."""
-    vx = l3 + l2 * s3                             # knee-to-paw plus width, before q2, q1
-    vz = -l1 - l2 * c3
-    y, zr = -s2 * vz, c2 * vz                     # Rx(q2)
+    if np.all(np.equal(knee_twist, 0.0)):          # the triangle model: MBO's search runs this branch
+        vx = l3 + l2 * s3                         # knee-to-paw plus width, before q2, q1
+        vz = -l1 - l2 * c3
+        y, zr = -s2 * vz, c2 * vz                 # Rx(q2)
+    else:
+        vx = l3 + l2 * s3 * np.cos(knee_twist)    # Rz(τ)·(L2 sin q3, 0, −L2 cos q3) + width
+        vy = l2 * s3 * np.sin(knee_twist)
+        vz = -l1 - l2 * c3
+        y, zr = c2 * vy - s2 * vz, s2 * vy + c2 * vz   # Rx(q2)
     return c1 * vx - s1 * zr, y, s1 * vx + c1 * zr   # Ry(q1)
 
 

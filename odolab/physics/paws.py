@@ -76,6 +76,7 @@ class PawSolver:
         self._body = np.array([order[r.trunk.id] for r in self.robots], dtype=np.intp)
         self._n_bodies = len(order)
         self._rows = np.array([r.legs.to_vector() for r in self.robots])
+        self._twist = np.array([[r.knee_twist] for r in self.robots])
         b = [r.build for r in self.robots]
         wear = np.array([r.wear for r in self.robots])
         self._gain = (np.array([x.servo_gain for x in b]) * wear)[:, None, None]
@@ -95,7 +96,7 @@ class PawSolver:
             self._build()
         rec = self.world.bodies.read().copy()
         q_dot = np.clip(self._gain * (self.engine.step(dt) - self.q), -self._rate, self._rate)
-        paws = forward_kinematics(self._rows, self.q)
+        paws = forward_kinematics(self._rows, self.q, self._twist)
         jac = self._jacobian(paws)
         u_cmd = np.einsum("rlij,rlj->rli", jac, q_dot)                  # body frame, m/s
         self.contact = self._contacts(paws)
@@ -121,7 +122,7 @@ class PawSolver:
         for j in range(3):
             step = np.zeros(3)
             step[j] = _EPS
-            cols.append((forward_kinematics(self._rows, self.q + step)[..., :2] - paws[..., :2]) / _EPS)
+            cols.append((forward_kinematics(self._rows, self.q + step, self._twist)[..., :2] - paws[..., :2]) / _EPS)
         return np.stack(cols, axis=-1)
 
     def _contacts(self, paws):

@@ -58,14 +58,18 @@ class Quadruped:
         The *true* leg geometry (the engine and the odometry only know the nominal one).
     wear : float
         Servo condition in (0.5, 1]: gain and top speed are multiplied by it.
+    knee_twist : float
+        Twist τ of every knee's axis about its upper leg (rad, |τ| ≤ 0.3), a term the
+        triangle model lacks (see :mod:`odolab.kinematics.legs`); 0 by default.
     build : QuadrupedBuild
     """
 
     def __init__(self, world, position=(0.0, 0.0), heading=0.0, legs=NOMINAL_LEGS, wear=1.0,
-                 build=QuadrupedBuild()):
+                 knee_twist=0.0, build=QuadrupedBuild()):
         if not isinstance(legs, LegGeometry):
             raise ValueError(f"legs must be a LegGeometry, got {legs!r}")
         self.wear = check_range("wear", wear, 0.5, 1.0, low_open=True)
+        self.knee_twist = check_range("knee_twist", knee_twist, -0.3, 0.3, unit="rad")
         self.world, self.legs, self.build = world, legs, build
         self.trunk = pymunk.Body(build.mass, pymunk.moment_for_box(build.mass, (build.length, build.width)))
         self.trunk.position = tuple(position)
@@ -99,7 +103,7 @@ class Quadruped:
 
     def paws(self):
         """True paw positions (4, 3) in the body frame (m)."""
-        return forward_kinematics(self.legs.to_vector(), self._legs.q[self.index])
+        return forward_kinematics(self.legs.to_vector(), self._legs.q[self.index], self.knee_twist)
 
     def contacts(self):
         """Which paws (FL, FR, HL, HR) were on the floor in the last step."""
