@@ -19,7 +19,7 @@ from odolab.calibration import twincat
 from odolab.calibration.carlike import PAPER_RADIUS, paper_car
 from odolab.calibration.mbo import to_paper_units
 from odolab.calibration.registry import RECORDED
-from odolab.course import tables
+from odolab.course import editions, tables
 from odolab.experiments import line_spin_protocol, umbmark_experiment
 from odolab.experiments import recorded as recorded_experiments
 from odolab.experiments.quadruped import FLOORS, WalkSetup, quadruped_protocol
@@ -219,6 +219,20 @@ def _paper_car(args):
                       "(Table 2: 1.0351, 1.0426)", "Notes:"] + [f"  - {n}" for n in p.notes])
 
 
+def _student_edition(args):
+    written = editions.write_student_edition(args.out_dir)
+    return {"written": [str(p) for p in written]} if args.json else \
+        f"the student edition: {len(written)} notebooks in {args.out_dir} (no solutions, no outputs)"
+
+
+def _tidy(args):
+    paths = args.notebooks or sorted(editions.course_folder().glob("*.ipynb"))
+    for path in paths:
+        editions.write(editions.tidy(editions.read(path)), path)
+    return {"tidied": [str(p) for p in paths]} if args.json else \
+        f"{len(paths)} notebooks: solution cells hidden, without output, ignored by nbval"
+
+
 def _bench_module():
     """``benchmarks/bench.py`` of the source checkout this package runs from (it is not installed)."""
     path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench.py"
@@ -335,6 +349,17 @@ def build_parser():
     tr.add_argument("--seed", type=_count(0, 2**32 - 1), default=0, metavar="S")
     tr.add_argument("--json", action="store_true")
     tr.set_defaults(run=_track)
+
+    co = sub.add_parser("course", help="the course's editions")
+    co_sub = co.add_subparsers(dest="course", required=True)
+    se = co_sub.add_parser("student-edition", help="write the notebooks as a class receives them")
+    se.add_argument("out_dir", metavar="OUT_DIR", help="a new or empty folder")
+    se.add_argument("--json", action="store_true")
+    se.set_defaults(run=_student_edition)
+    td = co_sub.add_parser("tidy", help="hide the solution cells of the full edition and drop their output")
+    td.add_argument("notebooks", nargs="*", metavar="NOTEBOOK", help="default: every notebook of the course")
+    td.add_argument("--json", action="store_true")
+    td.set_defaults(run=_tidy)
 
     qd = sub.add_parser("quadruped", help="the quadruped paper: direct calibration vs model-based odometry")
     qd.add_argument("--floor", choices=sorted(FLOORS), default="carpet", help="a named floor (default carpet)")

@@ -58,15 +58,29 @@ def increments(geometry, angles):
     (S, N − 1) for S models — in m and rad, and the support-length change per
     reading (m) and where the support pair stayed the same, for :func:`rigidity`.
     """
-    (fx, fy), (hx, hy), pair = _support_paws(geometry, angles)
+    fore, hind, pair = _support_paws(geometry, angles)
     same = pair[..., 1:] == pair[..., :-1]
+    dx, dy, rot, stretch = stance_increments(fore, hind)
+    return dx * same, dy * same, rot * same, stretch * same, same
+
+
+def stance_increments(fore, hind):
+    """§4's rules for the trunk's move between consecutive readings of two support paws.
+
+    ``fore`` and ``hind`` are the support paws' (x, y) arrays (..., N) in the body
+    frame (m).  The trunk moves by the paws' mean move backwards, and turns by the
+    angle from l = P_f(t−1) − P_h(t−1) to c = P_f(t) − P_h(t), taken the other way
+    (planted paws seem to turn against the body).  Returns dx, dy (m), dθ (rad) and the
+    change of the paws' distance (m), each (..., N − 1).
+    """
+    (fx, fy), (hx, hy) = fore, hind
     dx = ((fx[..., :-1] - fx[..., 1:]) + (hx[..., :-1] - hx[..., 1:])) / 2
     dy = ((fy[..., :-1] - fy[..., 1:]) + (hy[..., :-1] - hy[..., 1:])) / 2
     lx, ly = fx[..., :-1] - hx[..., :-1], fy[..., :-1] - hy[..., :-1]     # l = P_f(t-1) - P_h(t-1)
     cx, cy = fx[..., 1:] - hx[..., 1:], fy[..., 1:] - hy[..., 1:]         # c = P_f(t) - P_h(t)
-    rot = np.arctan2(cx * ly - cy * lx, cx * lx + cy * ly)
+    rot = np.arctan2(cx * ly - cy * lx, cx * lx + cy * ly)               # angle from c back to l
     stretch = np.hypot(cx, cy) - np.hypot(lx, ly)
-    return dx * same, dy * same, rot * same, stretch * same, same
+    return dx, dy, rot, stretch
 
 
 def rigidity(stretch, same):

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
-from odolab.kinematics.geometry import scale_factor
+from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
 
@@ -63,6 +63,22 @@ def corrected_scale_factor(sf, error_fraction):
     """
     check_range("sf", sf, 0.0, 1.0, low_open=True, unit="m/increment")
     return sf / (1.0 + _check_fraction(error_fraction))
+
+
+def rescaled(geometry, error_fraction):
+    """A line test's correction of a whole geometry: both wheels *and* the wheel base ÷ (1 + %Error).
+
+    After UMBmark has the wheels' ratio and the wheel base right relative to the
+    wheels (a square sees only b/D), the 1 m line's %Error gives the common scale,
+    Eq. (15) applied to every length: turning (D/b) stays as UMBmark left it.
+
+    >>> g = rescaled(DiffDriveGeometry(0.1, 0.1, 0.55), 0.01)
+    >>> round(g.right_wheel_diameter * 1000, 4), round(g.wheel_base * 1000, 3)
+    (99.0099, 544.554)
+    """
+    scale = 1.0 / (1.0 + _check_fraction(error_fraction))              # Eq. (15): SF' = SF / (1 + %Error)
+    return DiffDriveGeometry(geometry.right_wheel_diameter * scale, geometry.left_wheel_diameter * scale,
+                             geometry.wheel_base * scale)
 
 
 def corrected_wheel_base(wheel_base, error_fraction):

@@ -1,0 +1,133 @@
+"""The function exercises' checks: a right implementation passes, a wrong one fails naming its case."""
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from odolab.calibration import recorded
+from odolab.course import function_checks as fc
+from odolab.recordings.optiodom import read_dataset
+
+DATA = Path(os.environ.get("ODOLAB_DATA", Path(__file__).resolve().parents[2] / "shared" / "data" / "optiodom"))
+SQUARE = DATA / "diff" / "square" / "230620202042"
+
+
+def pose_update(pose, counts_right, counts_left, metres_per_increment, wheel_base):
+    """The arc update written out as a learner would (Eqs. 5–10)."""
+    x, y, th = pose
+    d_r, d_l = counts_right * metres_per_increment, counts_left * metres_per_increment
+    dx, dth = (d_r + d_l) / 2, (d_r - d_l) / wheel_base
+    d = dx if dth == 0 else dx * np.sin(dth / 2) / (dth / 2)
+    return x + d * np.cos(th + dth / 2), y + d * np.sin(th + dth / 2), th + dth
+
+
+def corrections(sf, wheel_base, line_error, spin_error):
+    return sf / (1 + line_error), wheel_base * (1 + spin_error)
+
+
+def rescale(d_right, d_left, wheel_base, line_error):
+    return tuple(x / (1 + line_error) for x in (d_right, d_left, wheel_base))
+
+
+def umbmark(x_cw, x_ccw, side, wheel_base):
+    alpha, beta = (x_cw + x_ccw) / (-4 * side), (x_cw - x_ccw) / (-4 * side)
+    if beta == 0:
+        return (np.pi / 2) / (np.pi / 2 - alpha), 1.0
+    r = (side / 2) / np.sin(beta / 2)
+    return (np.pi / 2) / (np.pi / 2 - alpha), (r + wheel_base / 2) / (r - wheel_base / 2)
+
+
+def exact_inversion(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev, mean_diameter):
+    a = np.pi / increments_per_rev * np.array([[counts_cw[0], -counts_cw[1]], [counts_ccw[0], -counts_ccw[1]]])
+    x, y = np.linalg.solve(a, [turn_cw, turn_ccw])
+    b = 2 * mean_diameter / (x + y)
+    return x * b, y * b, b
+
+
+def support_pair(paws):
+    a, u, v = paws[1], paws[2] - paws[1], paws[3] - paws[1]
+    n = np.cross(u, v)
+    return 0 if np.dot(paws[0] - a, n) * np.sign(n[2]) < 0 else 1
+
+
+def stance_step(fore_before, hind_before, fore_after, hind_after):
+    f0, h0, f1, h1 = map(np.asarray, (fore_before, hind_before, fore_after, hind_after))
+    dx, dy = ((f0 - f1) + (h0 - h1)) / 2
+    before, c = f0 - h0, f1 - h1
+    return dx, dy, np.arctan2(c[0] * before[1] - c[1] * before[0], c @ before)
+
+
+RIGHT = [(fc.check_pose_update, pose_update), (fc.check_corrections, corrections), (fc.check_umbmark, umbmark),
+         (fc.check_rescale, rescale),
+         (fc.check_exact_inversion, exact_inversion), (fc.check_support_pair, support_pair),
+         (fc.check_stance_step, stance_step)]
+
+
+@pytest.mark.parametrize("check, fn", RIGHT, ids=[f.__name__ for _, f in RIGHT])
+def test_an_independent_implementation_passes(check, fn):
+    verdict = check(fn)
+    assert verdict.ok, verdict.message
+
+
+@pytest.mark.parametrize("check, fn", RIGHT, ids=[f.__name__ for _, f in RIGHT])
+def test_an_unanswered_body_says_not_answered_yet(check, fn):
+    def stub(*args):
+        ...
+    verdict = check(stub)
+    assert not verdict.ok and "not answered yet" in verdict.message
+
+
+def test_degrees_for_radians_fails_naming_the_case():
+    def in_degrees(pose, r, left, sf, b):
+        x, y, th = pose_update(pose, r, left, sf, b)
+        return x, y, np.degrees(th)
+    verdict = fc.check_pose_update(in_degrees)
+    assert not verdict.ok and "case 'a straight line (equal counts)'" in verdict.message
+    assert "expected" in verdict.message and "got" in verdict.message
+
+
+def test_a_flipped_sign_fails_naming_the_case():
+    def flipped(x_cw, x_ccw, side, b):
+        return umbmark(x_cw, -x_ccw, side, b)
+    verdict = fc.check_umbmark(flipped)
+    assert not verdict.ok and "case 'only the wheel base wrong" in verdict.message
+    verdict = fc.check_corrections(lambda sf, b, line, spin: (sf * (1 + line), b * (1 + spin)))
+    assert not verdict.ok and "the paper's line and spin" in verdict.message
+
+
+def test_the_straight_line_case_catches_a_division_by_zero():
+    def no_straight_case(pose, r, left, sf, b):
+        x, y, th = pose
+        dx, dth = (r + left) * sf / 2, (r - left) * sf / b
+        rad = dx / dth
+        return (x + rad * (np.sin(th + dth) - np.sin(th)), y - rad * (np.cos(th + dth) - np.cos(th)), th + dth)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        verdict = fc.check_pose_update(no_straight_case)
+    assert not verdict.ok and "a straight line" in verdict.message
+
+
+def test_an_exception_is_a_verdict_not_a_traceback():
+    verdict = fc.check_support_pair(lambda paws: paws[7])
+    assert not verdict.ok and "raised IndexError" in verdict.message
+    assert not fc.check_stance_step("not a function").ok
+
+
+def test_the_hidden_cases_do_not_depend_on_the_learners_seed():
+    np.random.seed(123)
+    first = [c.expected for c in fc.pose_update_cases()]
+    np.random.seed(7)
+    assert np.array_equal(first, [c.expected for c in fc.pose_update_cases()])
+
+
+@pytest.mark.skipif(not SQUARE.is_dir(), reason=f"OptiOdom recording not found at {SQUARE}")
+def test_the_residual_check_on_a_real_log():
+    dataset = read_dataset(SQUARE)
+    def residuals(p, runs, metadata):
+        d = metadata.wheel_diameters
+        g = recorded.LogGeometry((d[0] * p[0], d[1] * p[1]), metadata.wheel_base * p[2])
+        return recorded.final_errors(runs, metadata, g).ravel()
+    runs = dataset.runs[:2]
+    assert fc.check_residuals(residuals, dataset, runs).ok
+    wrong = fc.check_residuals(lambda p, runs, m: -residuals(p, runs, m), dataset, runs)
+    assert not wrong.ok and "case 'no correction" in wrong.message
