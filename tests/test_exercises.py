@@ -25,3 +25,14 @@ def test_corrected_scale_factor_and_wheel_base():
     assert ex.check_corrected_wheel_base(550 * (1 - 0.0084), 550.0, -0.84).ok
     assert not ex.check_corrected_wheel_base(550 / (1 - 0.0084), 550.0, -0.84).ok
     assert not ex.check_corrected_wheel_base(None, 550.0, -0.84).ok
+
+
+def test_every_unanswered_exercise_says_not_answered_yet():
+    from odolab.course import exercises
+    checks = [getattr(exercises, n) for n in dir(exercises) if n.startswith("check_")]
+    assert len(checks) >= 10
+    for check in checks:
+        extra = {"check_corrected_scale_factor": (-1.0,), "check_corrected_wheel_base": (550.0, 0.3),
+                 "check_straight_for_eq2": (0.75,)}.get(check.__name__, ())
+        verdict = check(None, *extra)
+        assert not verdict.ok and exercises.UNANSWERED in verdict.message, check.__name__

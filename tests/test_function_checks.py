@@ -60,7 +60,7 @@ def stance_step(fore_before, hind_before, fore_after, hind_after):
 
 RIGHT = [(fc.check_pose_update, pose_update), (fc.check_corrections, corrections), (fc.check_umbmark, umbmark),
          (fc.check_rescale, rescale),
-         (fc.check_exact_inversion, exact_inversion), (fc.check_support_pair, support_pair),
+         (fc.check_exact_inversion, exact_inversion), (fc.check_support_pair_rule, support_pair),
          (fc.check_stance_step, stance_step)]
 
 
@@ -108,7 +108,7 @@ def test_the_straight_line_case_catches_a_division_by_zero():
 
 
 def test_an_exception_is_a_verdict_not_a_traceback():
-    verdict = fc.check_support_pair(lambda paws: paws[7])
+    verdict = fc.check_support_pair_rule(lambda paws: paws[7])
     assert not verdict.ok and "raised IndexError" in verdict.message
     assert not fc.check_stance_step("not a function").ok
 

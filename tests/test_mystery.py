@@ -1,8 +1,21 @@
 """The capstone's mystery robot and its grader."""
+import json
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from odolab.course.mystery import TOLERANCES, MysteryRobot, _answers, grade
+from odolab.course import mystery
+from odolab.course.mystery import FEEDBACK_ATTEMPTS, TOLERANCES, MysteryRobot, _answers, grade
+
+NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "06_mystery_robot.ipynb"
+
+
+@pytest.fixture(autouse=True)
+def fresh_attempts(monkeypatch):
+    """Every test starts a new session's attempt count."""
+    monkeypatch.setattr(mystery, "_ATTEMPTS", mystery.Counter())
 
 
 @pytest.mark.parametrize("kind", ["diffdrive", "carlike"])
@@ -12,9 +25,32 @@ def test_grader_accepts_the_truth_and_rejects_a_wrong_answer(kind, seed):
     truth = _answers(seed, kind)
     assert grade(robot, **truth).ok
     for name, tol in TOLERANCES[kind].items():
+        mystery._ATTEMPTS.clear()
         wrong = dict(truth, **{name: truth[name] * (1 + 2 * tol)})
         verdict = grade(robot, **wrong)
-        assert not verdict.ok and name in verdict.message
+        assert not verdict.ok and name in verdict.message and "attempt 1 " in verdict.message
+
+
+def test_per_estimate_verdicts_end_after_the_attempt_budget():
+    """Unlimited per-estimate verdicts are a bisection oracle: after the budget only pass/fail."""
+    robot = MysteryRobot(11)
+    truth = _answers(11, "diffdrive")
+    wrong = dict(truth, wheel_base=truth["wheel_base"] * 1.01)
+    assert not grade(robot, wheel_base=0.5).ok                      # not an attempt: estimates missing
+    for attempt in range(1, FEEDBACK_ATTEMPTS + 1):
+        verdict = grade(robot, **wrong)
+        assert f"attempt {attempt} " in verdict.message and "wheel_base is off" in verdict.message
+    late = grade(MysteryRobot(11), **wrong)                         # a new object of the same robot counts on
+    assert f"attempt {FEEDBACK_ATTEMPTS + 1} " in late.message and "wheel_base" not in late.message
+    assert grade(robot, **truth).ok
+    assert grade(MysteryRobot(12), **_answers(12, "diffdrive")).message.startswith("attempt 1 ")
+
+
+def test_repeated_experiments_differ_and_the_robots_seed_fixes_them():
+    a, b = MysteryRobot(3), MysteryRobot(3)
+    first, second = a.run_tests([("line", 1.0, 0.1)])[0], a.run_tests([("line", 1.0, 0.1)])[0]
+    assert first.mean_percent_error != second.mean_percent_error
+    assert b.run_tests([("line", 1.0, 0.1)])[0].mean_percent_error == first.mean_percent_error
 
 
 def test_different_seeds_hide_different_robots():
@@ -70,20 +106,22 @@ def test_experiments_need_the_right_kind():
         MysteryRobot(1, "carlike").umbmark()
 
 
-def test_a_careful_experimenter_passes():
-    """UMBmark twice, the 1 m line (Eq. 15) and the 1080° spin (Eq. 16) find the hidden robot."""
-    from odolab.calibration import twincat
-    from odolab.calibration.umbmark import umbmark
-    from odolab.kinematics.geometry import DiffDriveGeometry
-    robot = MysteryRobot(2026)
-    g = robot.nominal
-    for _ in range(2):
-        cw, ccw = robot.umbmark(side=2.0, runs=3, nominal=g)
-        g = umbmark(cw, ccw, 2.0, g).geometry
-    (line,) = robot.run_tests([("line", 1.0, 0.1)], nominal=g)
-    f = twincat.corrected_scale_factor(1.0, line.mean_percent_error / 100)
-    g = DiffDriveGeometry(g.right_wheel_diameter * f, g.left_wheel_diameter * f, g.wheel_base * f)
-    (spin,) = robot.run_tests([("spin", 6 * np.pi, 1.0)], nominal=g)
-    b = twincat.corrected_wheel_base(g.wheel_base, spin.mean_percent_error / 100)
-    assert grade(robot, right_wheel_diameter=g.right_wheel_diameter, left_wheel_diameter=g.left_wheel_diameter,
-                 wheel_base=b).ok
+def _worked_solution(kind):
+    """The capstone's worked solution for ``kind``, from its collapsed markdown cell."""
+    nb = json.loads(NOTEBOOK.read_text(encoding="utf-8"))
+    writes = {"diffdrive": "worked_estimates = ", "carlike": "worked_car_estimates = "}[kind]
+    for cell in nb["cells"]:
+        text = "".join(cell["source"])
+        if cell["cell_type"] == "markdown" and "solution" in cell["metadata"].get("tags", []) and writes in text:
+            return re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    raise AssertionError(f"no worked solution for {kind} in {NOTEBOOK.name}")
+
+
+@pytest.mark.parametrize("kind, name", [("diffdrive", "robot"), ("carlike", "car")])
+@pytest.mark.parametrize("seed", [2026, 5])
+def test_the_worked_solution_passes(kind, seed, name):
+    """The capstone's worked solution (not run on Run-All) finds the hidden robot, for more than one seed."""
+    namespace = {name: MysteryRobot(seed, kind)}
+    exec(_worked_solution(kind), namespace)
+    verdict = grade(namespace[name], **namespace["worked_estimates" if kind == "diffdrive" else "worked_car_estimates"])
+    assert verdict.ok, verdict.message

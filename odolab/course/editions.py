@@ -1,10 +1,12 @@
 """The course's two editions: the full one (teachers, CI) and the one a class receives.
 
-A *solution cell* is a code cell tagged ``solution``.  In the full edition it is
-hidden (``jupyter.source_hidden``), carries no stored output and is tagged
-``nbval-ignore-output`` (:func:`tidy`).  The student edition drops every solution
-cell and clears every output (:func:`student_edition`); it must still run top to
-bottom, so no later cell may need a name that only a solution cell defines.
+A *solution cell* is a cell tagged ``solution``: a code cell (hidden in the
+full edition: ``jupyter.source_hidden``, no stored output, tagged
+``nbval-ignore-output``, see :func:`tidy`) or a markdown cell holding a worked
+solution that must not run on Run-All (the capstone's, collapsed in ``<details>``).
+The student edition drops every solution cell and clears every output
+(:func:`student_edition`); it must still run top to bottom, so no later cell may
+need a name that only a solution cell defines.
 
 Notebooks are read and written as plain JSON (nbformat 4, indent 1), so this
 module needs no Jupyter package.
@@ -29,7 +31,7 @@ IGNORE_OUTPUT = "nbval-ignore-output"
 
 def is_solution(cell):
     """Whether ``cell`` (a notebook cell as a dict) is a solution cell."""
-    return cell["cell_type"] == "code" and SOLUTION in cell.get("metadata", {}).get("tags", [])
+    return SOLUTION in cell.get("metadata", {}).get("tags", [])
 
 
 def _cleared(cell):
@@ -43,7 +45,7 @@ def tidy(notebook):
     """The full edition: solution cells hidden, without output, not compared by nbval (a copy)."""
     nb = copy.deepcopy(notebook)
     for cell in nb["cells"]:
-        if is_solution(cell):
+        if is_solution(cell) and cell["cell_type"] == "code":
             _cleared(cell)
             cell["metadata"].setdefault("jupyter", {})["source_hidden"] = True
             tags = cell["metadata"]["tags"]

@@ -5,6 +5,7 @@ verdict, and that a notebook can ``assert`` on (``check.ok``).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -27,9 +28,35 @@ class Check:
         return self.ok
 
 
+UNANSWERED = "not answered yet"
+"""How every check's verdict on a ``None`` answer begins."""
+
+
+def answer_required(check):
+    """A check that says "not answered yet" while the answer is still ``None``."""
+    @functools.wraps(check)
+    def wrapped(answer, *args):
+        if answer is None:
+            return Check(False, f"{UNANSWERED}: replace None with your answer and run the cell again.")
+        return check(answer, *args)
+    return wrapped
+
+
+def your_prediction(prediction):
+    """The line that puts a learner's prediction (a "Predict:" prompt's ``my_prediction``) above its answer.
+
+    >>> your_prediction("less than 1 mm")
+    'You predicted: less than 1 mm. What happened:'
+    """
+    if prediction is None or not str(prediction).strip():
+        return ("You wrote no prediction: write one in the cell above (my_prediction = ...) before you run "
+                "this cell; a result is worth most against what you expected.")
+    return f"You predicted: {prediction}. What happened:"
+
+
 def _number(answer, name):
     if answer is None:
-        return None, Check(False, f"set {name} to a number first.")
+        return None, Check(False, f"{UNANSWERED}: set {name} to a number.")
     try:
         value = float(answer)
     except (TypeError, ValueError):
@@ -55,6 +82,7 @@ def check_increments_per_metre(answer):
                   "Divide 1 m by the scale factor SF = π·D / 20480 (Eq. 14).")
 
 
+@answer_required
 def check_curving_wheel(answer):
     """Which wheel must be larger for the robot to curve left when driving 'straight'?"""
     if answer == "right":
@@ -104,6 +132,7 @@ def check_straight_for_eq2(answer_m, radius_m):
                   "both at the same rate per metre: γ/β = πρ/S.")
 
 
+@answer_required
 def check_method_for_large_errors(answer):
     """Which method still recovers E_b and E_d when the errors are large (8 %)?"""
     if answer in ("exact", "least_squares"):
@@ -113,6 +142,7 @@ def check_method_for_large_errors(answer):
                         "(answer 'small_angle', 'paper', 'exact' or 'least_squares')")
 
 
+@answer_required
 def check_what_agrees(answer):
     """Across datasets recorded with wrong nominal values, which UMBmark estimate agrees?"""
     if answer in ("b/D", "wheel_base/diameter", "ratio"):
@@ -122,6 +152,7 @@ def check_what_agrees(answer):
                         "mean diameter across the three datasets (answer 'b', 'D' or 'b/D').")
 
 
+@answer_required
 def check_support_pair(answer):
     """Paw heights FL −121, FR −112, HL −118, HR −119 mm: which diagonal pair carries the robot?"""
     if not isinstance(answer, str) or answer.replace(" ", "").upper() not in ("FL+HR", "FR+HL"):
@@ -145,6 +176,7 @@ def check_table2_error_rate(answer):
                   "‖(Δx, Δy, 10·Δθ)‖ divided by ‖(x, y, 10·θ)‖ of the measurement, in mm and degrees.")
 
 
+@answer_required
 def check_leg_error_direction(answer):
     """True lower legs 8 % longer than nominal: does MBO with nominal legs under- or overestimate?"""
     if answer not in ("under", "over"):

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab.calibration import carlike, mbo, recorded, twincat, umbmark
-from odolab.course.exercises import Check
+from odolab.course.exercises import UNANSWERED, Check
 from odolab.kinematics import legs, odometry
 from odolab.kinematics.geometry import DiffDriveGeometry
 
@@ -53,7 +53,7 @@ def _short(value):
 def check_function(fn, cases, *, atol, rtol=1e-9):
     """Call ``fn(*case.args)`` on every case and compare with ``case.expected`` (to ``atol``/``rtol``)."""
     if not callable(fn):
-        return Check(False, f"not answered yet: define a function, got {fn!r}.")
+        return Check(False, f"{UNANSWERED}: define a function, got {fn!r}.")
     name = getattr(fn, "__name__", "your function")
     for case in cases:
         try:
@@ -61,7 +61,7 @@ def check_function(fn, cases, *, atol, rtol=1e-9):
         except Exception as error:  # a learner's bug, reported as a verdict, not a traceback
             return Check(False, f"case '{case.name}' raised {type(error).__name__}: {error}")
         if got is None or got is Ellipsis:
-            return Check(False, f"not answered yet: write the body of {name}().")
+            return Check(False, f"{UNANSWERED}: write the body of {name}().")
         try:
             got = np.asarray(got, dtype=float)
         except (TypeError, ValueError):
@@ -210,7 +210,7 @@ def support_pair_cases():
     return out
 
 
-def check_support_pair(fn):
+def check_support_pair_rule(fn):
     """``fn(paws)`` with paws (4, 3) of FL, FR, HL, HR (m) → 0 for (FL, HR), 1 for (FR, HL) (§4's rule)."""
     return check_function(fn, support_pair_cases(), atol=0)
 

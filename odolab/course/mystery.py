@@ -2,13 +2,23 @@
 
 ``MysteryRobot(seed, kind)`` is a differential-drive robot (``kind="diffdrive"``)
 or a car (``kind="carlike"``) whose true geometry is drawn from the seed the
-learner chooses.  The object keeps only the seed and the kind: the truth is
-drawn afresh, from a salted generator, inside each experiment, so no attribute
-of the robot holds the answer.  Experiments return only what a lab measures
-(odometry, ruler and protractor readings, UMBmark end points, Stargazer poses);
-:func:`grade` compares the learner's estimates with the hidden truth.
+learner chooses.  The object keeps only the seed, the kind and how many
+experiments it has run: the truth is drawn afresh, from a salted generator,
+inside each experiment, so no attribute of the robot holds the answer.  Every
+experiment runs with a new seed (the n-th experiment's, fixed by the robot's
+seed), so repeats differ as real runs do, and a check on fresh runs is fresh.
+Experiments return only what a lab measures (odometry, ruler and protractor
+readings, UMBmark end points, Stargazer poses).
+
+:func:`grade` compares the learner's estimates with the hidden truth and counts
+the attempts for each robot (seed and kind) in this Python session.  Within the
+first :data:`FEEDBACK_ATTEMPTS` it says which estimate is off; after that only
+whether all pass — unlimited per-estimate verdicts would let anyone find the
+truth by bisection, without an experiment.
 """
 from __future__ import annotations
+
+from collections import Counter
 
 import numpy as np
 
@@ -23,7 +33,10 @@ KINDS = ("diffdrive", "carlike")
 TOLERANCES = {"diffdrive": {"right_wheel_diameter": 0.002, "left_wheel_diameter": 0.002, "wheel_base": 0.003},
               "carlike": {"E_b": 0.003, "E_d": 0.003}}
 """Largest relative error of each estimate that passes (0.002 = 0.2 %)."""
+FEEDBACK_ATTEMPTS = 3
+"""Attempts per robot whose verdict names the estimates that are off."""
 _SALT = 0x0D0_1AB
+_ATTEMPTS = Counter()
 
 
 def _truth(seed, kind):
@@ -59,10 +72,17 @@ class MysteryRobot:
         if kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
         self.seed, self.kind = int(seed), kind
+        self.experiments = 0
+        """How many experiments this robot has run (each one's seed follows from it)."""
         self.nominal = DiffDriveGeometry() if kind == "diffdrive" else CarGeometry()
 
     def __repr__(self):
         return f"MysteryRobot(seed={self.seed}, kind={self.kind!r})"
+
+    def _fresh_seed(self):
+        """The next experiment's own seed: repeats differ, and the robot's seed fixes them all."""
+        self.experiments += 1
+        return int(np.random.SeedSequence([self.seed, _SALT, self.experiments]).generate_state(1)[0])
 
     def _need(self, kind):
         if self.kind != kind:
@@ -76,14 +96,14 @@ class MysteryRobot:
         """
         self._need("diffdrive")
         return run_tests(tests, nominal or self.nominal, _truth(self.seed, self.kind), runs=runs,
-                         seed=self.seed, progress=progress)
+                         seed=self._fresh_seed(), progress=progress)
 
     def umbmark(self, side=2.0, runs=3, nominal=None, progress=False):
         """UMBmark squares (differential drive): end-point errors (true − odometry) of the CW
         and the CCW runs, arrays (runs, 2) in m, in each run's start frame."""
         self._need("diffdrive")
         cw, ccw, _ = square_errors(nominal or self.nominal, _truth(self.seed, self.kind), side, runs,
-                                   seed=self.seed + 1, progress=progress)
+                                   seed=self._fresh_seed(), progress=progress)
         return cw, ccw
 
     def track(self, runs=10, straight=1.5, radius=0.75, progress=False):
@@ -91,17 +111,19 @@ class MysteryRobot:
         with their Stargazer readings, after the steering servo's calibration."""
         self._need("carlike")
         true = _truth(self.seed, self.kind)
-        fit = steering_calibration(Steering(), self.nominal, true, seed=self.seed)
+        fit = steering_calibration(Steering(), self.nominal, true, seed=self._fresh_seed())
         return track_runs(true, self.nominal, belief=fit.belief, straight=straight, radius=radius,
-                          runs=runs, seed=self.seed + 1, progress=progress)
+                          runs=runs, seed=self._fresh_seed(), progress=progress)
 
 
 def grade(robot, **estimates):
-    """Grade estimates of a :class:`MysteryRobot`'s hidden geometry.
+    """Grade estimates of a :class:`MysteryRobot`'s hidden geometry; the verdict names the attempt.
 
     Differential drive: ``right_wheel_diameter``, ``left_wheel_diameter`` and
     ``wheel_base`` in m.  Car: ``E_b`` (true tread / nominal) and ``E_d`` (D_R / D_L).
-    Each passes within :data:`TOLERANCES`; the verdict says which did not.
+    Each passes within :data:`TOLERANCES`.  Up to attempt :data:`FEEDBACK_ATTEMPTS`
+    for this robot the verdict says which estimates did not; later only whether all did.
+    A call that does not give exactly the estimates asked for is not an attempt.
     """
     if not isinstance(robot, MysteryRobot):
         raise ValueError(f"robot must be a MysteryRobot, got {robot!r}")
@@ -110,14 +132,18 @@ def grade(robot, **estimates):
     extra = sorted(set(estimates) - set(tolerances))
     if missing or extra:
         return Check(False, f"give exactly {sorted(tolerances)}" + (f"; missing {missing}" if missing else "")
-                     + (f"; unknown {extra}" if extra else "") + ".")
+                     + (f"; unknown {extra}" if extra else "") + " (not counted as an attempt).")
+    values = {name: check_finite(name, estimates[name]) for name in tolerances}
+    _ATTEMPTS[robot.seed, robot.kind] += 1
+    attempt = _ATTEMPTS[robot.seed, robot.kind]
+    head = f"attempt {attempt} for {robot!r}: "
     truth = _answers(robot.seed, robot.kind)
-    wrong = []
-    for name, tol in tolerances.items():
-        value = check_finite(name, estimates[name])
-        if abs(value / truth[name] - 1) > tol:
-            wrong.append(f"{name} is off by more than {tol:.1%}")
-    if wrong:
-        return Check(False, "; ".join(wrong) + ". Which experiment would see that error better?")
-    return Check(True, "every estimate is within tolerance: " + ", ".join(
-        f"{n} {estimates[n]:.6g} (true {truth[n]:.6g})" for n in tolerances) + ".")
+    wrong = [name for name, tol in tolerances.items() if abs(values[name] / truth[name] - 1) > tol]
+    if not wrong:
+        return Check(True, head + "every estimate is within tolerance (" + ", ".join(
+            f"{n} {values[n]:.6g}" for n in tolerances) + ").")
+    if attempt > FEEDBACK_ATTEMPTS:
+        return Check(False, head + f"not every estimate is within tolerance. (Which one is said only in the "
+                                   f"first {FEEDBACK_ATTEMPTS} attempts: design an experiment that tells you.)")
+    return Check(False, head + "; ".join(f"{n} is off by more than {tolerances[n]:.1%}" for n in wrong)
+                 + ". Which experiment would see that error better?")

@@ -66,6 +66,23 @@ def test_bars(ax, kit, paper=None, title=""):
     return ax
 
 
+def estimate_spread(ax, estimates, truth=None, unit=""):
+    """Repeated estimates of one quantity ({label: values}): every trial as a dot, and the mean
+    ± one standard deviation as an error bar, so the spread shows beside the bias."""
+    for i, (label, values) in enumerate(estimates.items()):
+        v = np.asarray(values, dtype=float)
+        ax.plot(np.full(v.size, i) + np.linspace(-0.12, 0.12, v.size), v, "o", ms=4, alpha=0.6,
+                color=COLORS["odometry"])
+        ax.errorbar(i + 0.3, v.mean(), yerr=v.std(ddof=1) if v.size > 1 else 0.0, fmt="s", capsize=5,
+                    color=COLORS["calibrated"], label="mean ± 1 s.d." if i == 0 else None)
+    if truth is not None:
+        ax.axhline(truth, color=COLORS["true"], lw=1, ls="--", label="truth")
+    ax.set_xticks(range(len(estimates)), list(estimates))
+    ax.set_ylabel(unit)
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
 def umbmark_clouds(ax, run):
     """UMBmark's final position errors (mm), CW and CCW, before and after correction."""
     for errors, key, marker, when in ((run.cw_errors, "cw", "o", "before"),

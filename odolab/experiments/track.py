@@ -341,6 +341,27 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
                        errors, time.perf_counter() - start)
 
 
+def estimate_spread(runs, nominal, straight, radius, laps=(1, 5), method="exact"):
+    """How much a method's E_b and E_d scatter when fitted on n laps each way instead of all.
+
+    The CW and the CCW ``runs`` are split, in order, into disjoint groups of n laps each
+    way (the k-th group pairs the k-th n CW laps with the k-th n CCW laps); ``method`` (a
+    name of :data:`~odolab.calibration.registry.TRACK`) is fitted on every group.
+    Returns ``{n: (E_b array, E_d array)}``, one estimate per group.
+    """
+    if method not in TRACK:
+        raise ValueError(f"method must be one of {tuple(TRACK)}, got {method!r}")
+    cw = [r for r in runs if r.direction == "cw"]
+    ccw = [r for r in runs if r.direction == "ccw"]
+    out = {}
+    for n in laps:
+        check_positive_int("laps", n, min(len(cw), len(ccw)))
+        fits = [TRACK[method].fit(laps_summary(cw[k:k + n] + ccw[k:k + n], nominal, straight, radius))
+                for k in range(0, min(len(cw), len(ccw)) - n + 1, n)]
+        out[n] = (np.array([f.E_b for f in fits]), np.array([f.E_d for f in fits]))
+    return out
+
+
 def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0.75, speed=1.0, seed=0):
     """Each method's residual as the injected errors grow (no noise, one lap each way).
 
