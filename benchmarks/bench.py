@@ -84,39 +84,36 @@ def _quadruped_steps():
     return len(logs) * steps / seconds, len(logs) * steps / bare
 
 
-def _run_and_render(app):
-    """What a click costs: the app's run, and its figures rendered as the notebook would."""
-    import matplotlib.pyplot as plt
-    app.run()
-    for number in plt.get_fignums():
-        plt.figure(number).canvas.draw()
-
-
 def _widget_interaction():
-    """Seconds for one interaction with the track app: a slider moved, one lap each way re-run and redrawn
-    (the figure rendered, as the notebook's inline backend does)."""
-    import contextlib
-    import io
-
-    import matplotlib
-    import matplotlib.pyplot as plt
-
+    """Seconds for one whole interaction with the track app, as the old press-Run apps measured it: a
+    slider moved (now with its preview) and one lap each way re-run and redrawn in the same figure."""
     from odolab.course.widgets import TrackApp
-    backend = matplotlib.get_backend()
-    plt.switch_backend("agg")
-    try:
-        with contextlib.redirect_stdout(io.StringIO()):   # the app prints its table into its output
-            app = TrackApp(runs=1)
-            app.run()                                  # the first run fits the steering servo once
-            seconds = []
-            for i in range(REPEAT):                     # a different tread error each time
-                plt.close("all")
-                app.errors["tread"].value = 1.0 + 0.5 * i
-                seconds.append(_timed(_run_and_render, app)[1])
-        plt.close("all")
-    finally:
-        plt.switch_backend(backend)
+    app = TrackApp(runs=1)
+    app.run()                                          # the first run fits the steering servo once
+    seconds = []
+    for i in range(REPEAT):                             # a different tread error each time
+        def interact(value=1.0 + 0.5 * i):
+            app.errors["tread"].value = value
+            app.run()
+        seconds.append(_timed(interact)[1])
     return min(seconds)
+
+
+def _live_apps():
+    """Per app, seconds of one slider step's preview (the ideal twin's path blitted into the live
+    figure) and of one physics run redrawn in place: the code path the sliders and Run take."""
+    from odolab.course.widgets import DriveApp, TrackApp
+    preview, run = {}, {}
+    for name, app, slider in (("drive", DriveApp(), "wheel_base"), ("track", TrackApp(runs=1), "tread")):
+        app.run()
+        app.preview()                                       # the first preview of a path runs its twin once
+        steps = iter(range(1, 100))
+
+        def move(app=app, slider=slider, steps=steps):
+            app.errors[slider].value = 0.1 * next(steps)         # the observer previews, as a drag does
+        preview[name] = _best(move)
+        run[name] = _best(app.run)
+    return preview, run
 
 
 def _notebooks():
@@ -146,6 +143,7 @@ def run(runs=30, generations=60, notebooks=True):
     car_rate, car_bare, laps_s = _car_steps(runs)
     dd_rate, dd_bare = _diffdrive_steps()
     q_rate, q_bare = _quadruped_steps()
+    preview, widget_run = _live_apps()
     _, quadruped_s = _timed(quad.quadruped_protocol, maxiter=generations)
     rates = {"diffdrive": dd_rate, "carlike": car_rate, "quadruped": q_rate}
     bares = {"diffdrive": dd_bare, "carlike": car_bare, "quadruped": q_bare}
@@ -155,6 +153,8 @@ def run(runs=30, generations=60, notebooks=True):
         "over_kinematic": {"diffdrive": line_spin_s / line_spin_kinematic_s, "carlike": track_s / track_kinematic_s},
         "kinematic_s": {"line_spin": line_spin_kinematic_s, "track_protocol": track_kinematic_s},
         "widget_interaction_s": _widget_interaction(),
+        "widget_preview_s": preview,
+        "widget_run_s": widget_run,
         "track_laps_s": laps_s,
         "quadruped_s": quadruped_s,
         "robot_steps_per_s": rates,
@@ -176,6 +176,8 @@ def format_report(figures):
         f"physics over the kinematic model: line-spin {figures['over_kinematic']['diffdrive']:.1f}×, "
         f"track {figures['over_kinematic']['carlike']:.1f}×",
         f"one widget interaction (track app, one lap each way): {figures['widget_interaction_s']:.2f} s",
+        *(f"{name} app: a slider step's preview {figures['widget_preview_s'][name] * 1000:.0f} ms, "
+          f"a physics run {figures['widget_run_s'][name]:.2f} s" for name in figures["widget_preview_s"]),
         *(f"{name:9} {rs[name]:10.0f} robot-steps/s; bare pymunk {bare[name]:10.0f}/s "
           f"(simulation is {over[name]:.1f}× slower than stepping the same bodies)" for name in rs),
         *(f"notebook {name}: {seconds:.1f} s" for name, seconds in figures.get("notebook_s", {}).items()),

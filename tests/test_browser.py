@@ -2,9 +2,11 @@
 
 Starts JupyterLab with private Jupyter folders on a copy of the notebooks,
 opens ``03_car_on_the_track.ipynb`` in chromium through playwright, runs all
-cells, changes an error slider of the track app, runs it again, and checks
-that the plot was redrawn with a different result and that no cell shows an
-error.  Skipped where chromium or playwright is missing (``.ci/run`` installs
+cells, then moves an error slider of the track app: the live figure must change
+at once without Run (the ideal twin's preview), the physics must re-run by
+itself once the slider rests, and Run must re-run it too; the times from the
+key press to the new figure and to the new table are measured in the browser.
+No cell may show an error.  Skipped where chromium or playwright is missing (``.ci/run`` installs
 both, so CI never skips it).
 """
 import os
@@ -95,17 +97,41 @@ def _wait_until_run(page, timeout_s=300):
     pytest.fail(f"the notebook had not finished after {timeout_s} s: {state}")
 
 
-def _app_image(page):
-    """The src of the track app's last figure (a data: URL of the PNG)."""
-    return page.locator(".widget-output img").last.get_attribute("src")
+_FIGURE_JS = """() => {
+    const canvases = [...document.querySelectorAll('.jupyter-widgets canvas')];
+    if (canvases.length) return canvases.map(c => c.toDataURL()).join('|');       // ipympl's canvas
+    const images = document.querySelectorAll('img.widget-image');                 // the Image fallback
+    return images.length ? images[images.length - 1].src : null; }"""
+
+
+def _app_figure(page):
+    """The pixels of the app's live figure (ipympl's canvas, or the Image widget's data)."""
+    return page.evaluate(_FIGURE_JS)
+
+
+def _wait_for_new_figure(page, old, timeout_ms=60_000):
+    """Seconds until the app's figure differs from ``old``."""
+    start = time.perf_counter()
+    page.wait_for_function(f"old => ({_FIGURE_JS})() !== old", arg=old, timeout=timeout_ms, polling=20)
+    return time.perf_counter() - start
+
+
+def _wait_for_new_table(page, old, timeout_ms=120_000):
+    """Seconds until the app prints a table other than ``old`` (a physics run has finished)."""
+    start = time.perf_counter()
+    page.wait_for_function(
+        """old => [...document.querySelectorAll('.widget-html-content pre')]
+                 .some(o => o.textContent.includes('Truth: E_b') && o.textContent !== old)""",
+        arg=old, timeout=timeout_ms, polling=20)
+    return time.perf_counter() - start
 
 
 def _app_table(page):
     """The table the track app printed for its last run (truth and each method's estimates)."""
-    return page.locator(".widget-output .jp-OutputArea-output", has_text="Truth: E_b").last.text_content()
+    return page.locator(".widget-html-content pre", has_text="Truth: E_b").last.text_content()
 
 
-def test_track_notebook_runs_and_its_slider_changes_the_result(lab):
+def test_track_notebook_runs_and_its_slider_changes_the_result(lab, record_property):
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
     from playwright.sync_api import sync_playwright
 
@@ -128,25 +154,30 @@ def test_track_notebook_runs_and_its_slider_changes_the_result(lab):
             _wait_until_run(page)
             status = page.locator(".widget-html-content", has_text="position RMSE after exact calibration")
             status.wait_for(state="attached", timeout=120_000)
-            before_table, before_image = _app_table(page), _app_image(page)
-            assert before_image and before_image.startswith("data:image/png")
+            before_table, before_figure = _app_table(page), _app_figure(page)
+            assert before_figure, "the app's figure is not on the page"
 
             tread = page.locator(".widget-slider", has_text="tread (%)")
             tread.scroll_into_view_if_needed()
             handle = tread.locator(".noUi-handle")
             handle.focus()
-            for _ in range(25):                       # 25 steps of 0.1 %: tread from −2.0 % to +0.5 %
+            handle.press("ArrowRight")                 # one step: the twin's preview, no Run pressed
+            preview_s = _wait_for_new_figure(page, before_figure)
+            assert _app_table(page) == before_table    # the physics has not run yet
+            for _ in range(24):                       # 25 steps of 0.1 %: tread from −2.0 % to +0.5 %
                 handle.press("ArrowRight")
-            page.locator(".jupyter-widgets button", has_text="Run").last.click()
-            # the app sets its status line, prints its table, then draws: wait for the new figure
-            page.wait_for_function(
-                """old => { const imgs = document.querySelectorAll('.widget-output img');
-                           return imgs.length && imgs[imgs.length - 1].src !== old; }""",
-                arg=before_image, timeout=120_000)
+            settled_s = _wait_for_new_table(page, before_table)     # the sliders rest: the physics re-runs
             after_table = _app_table(page)
-            assert after_table != before_table                # a different result, not just a redraw
-            assert "E_b = 1.0050" in after_table              # the tread the slider now says (+0.5 %)
-            assert _app_image(page).startswith("data:image/png")
+            assert "E_b = 1.0050" in after_table      # the tread the slider now says (+0.5 %)
+
+            handle.press("ArrowLeft")                  # +0.4 %, and Run at once
+            page.locator(".jupyter-widgets button", has_text="Run").last.click()
+            run_s = _wait_for_new_table(page, after_table)
+            assert "E_b = 1.0040" in _app_table(page)
+            record_property("browser_preview_s", round(preview_s, 3))
+            record_property("browser_settled_run_s", round(settled_s, 3))
+            record_property("browser_run_s", round(run_s, 3))
+            print(f"browser: preview {preview_s:.3f} s, run after settling {settled_s:.2f} s, Run {run_s:.2f} s")
 
             errors = page.evaluate("""() => [...document.querySelectorAll('.jp-OutputArea-output')]
                 .filter(o => o.dataset.mimeType === 'application/vnd.jupyter.stderr'

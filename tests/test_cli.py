@@ -105,6 +105,8 @@ def test_bench_reports_ratios_measured_in_one_run():
         assert figures["over_bare_pymunk"][robot] == pytest.approx(bare / rate)
     assert figures["track_protocol_s"] > figures["track_laps_s"] > 0
     assert figures["quadruped_s"] > 0 and figures["widget_interaction_s"] > 0
+    for app in ("drive", "track"):                    # a preview is a step of the twin, not a physics run
+        assert 0 < figures["widget_preview_s"][app] < figures["widget_run_s"][app]
     for robot in ("diffdrive", "carlike"):
         assert figures["over_kinematic"][robot] > 0
         assert figures["kinematic_s"]["line_spin" if robot == "diffdrive" else "track_protocol"] > 0

@@ -1,5 +1,12 @@
-"""The apps: a run gives a result, re-enables its button, and follows the sliders."""
+"""The apps: a run gives a result, re-enables its button, and follows the sliders; a slider move
+previews the ideal twin's path at once, in the same figure, without running the physics."""
+import numpy as np
+import pytest
+
+from odolab.course.live import BACKENDS, LiveFigure
 from odolab.course.widgets import DriveApp, TrackApp
+from odolab.drive import drive
+from odolab.robots.ideal import IdealDiffDrive, IdealWorld
 
 
 def test_drive_app_follows_its_sliders():
@@ -13,11 +20,42 @@ def test_drive_app_follows_its_sliders():
     assert "final position error" in app.status.value
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_slider_move_previews_the_ideal_twin_in_the_same_figure(backend):
+    app = DriveApp(backend=backend)
+    result, widget = app.run(), app.figure.widget
+    app.errors["wheel_base"].value = -2.0                     # the observer previews; no physics
+    assert app.result is result and app.figure.widget is widget
+    x, y = app._preview.get_data()
+    assert app._preview.get_visible() and len(x) > 100
+    world = IdealWorld(seed=0)                                # the twin itself, with the slider's robot
+    (twin,) = drive([IdealDiffDrive(world, true=app.true_geometry())], [app.PATHS[app.path.value](app.speed.value)],
+                    increments_per_rev=20480, method="midpoint")
+    assert np.allclose(np.c_[x, y], twin.pose[:, :2] - twin.pose[0, :2], atol=1e-4)
+    app.run()                                                 # the physics replaces the preview
+    assert not app._preview.get_visible() and app.result is not result
+
+
 def test_track_app_reruns_with_new_errors():
     app = TrackApp(runs=1)
     first = app.run()
     app.errors["tread"].value = -3.0
     second = app.run()
-    assert not app.button.disabled and app.progress.value == 2
+    assert not app.button.disabled
     assert second.truth["E_b"] != first.truth["E_b"]
     assert abs(second.calibrations["exact"].E_b - second.truth["E_b"]) < 5e-3      # one lap each way
+
+
+def test_track_app_previews_a_lap_of_the_twin():
+    app = TrackApp(runs=1, backend="image")
+    app.run()
+    before = app.figure.widget.value
+    app.errors["tread"].value = 5.0
+    x, y = app._preview.get_data()
+    assert app.figure.widget.value != before                  # the figure changed without a run
+    assert -1.0 < np.min(x) and np.max(x) < 4.0 and -0.1 < np.min(y) and np.max(y) < 1.7   # on the stadium
+
+
+def test_live_figure_rejects_an_unknown_backend():
+    with pytest.raises(ValueError, match="backend must be one of"):
+        LiveFigure(backend="svg")

@@ -2,32 +2,48 @@
 
 Every lab uses the same three parts: an **error-injection panel** (sliders in
 %), a **drive panel** (what to drive, how fast, on what floor) and a **run
-button** that disables itself while the simulation runs and shows a progress
-bar.  The apps keep their last result in ``app.result`` so a notebook can
-check it with an assertion.
+button** that disables itself while the simulation runs.  The apps keep their
+last result in ``app.result`` so a notebook can check it with an assertion.
+
+The apps are live: each keeps one figure (:class:`~odolab.course.live.LiveFigure`)
+and updates its artists in place.  Moving an error slider draws at once a
+*preview*, the path of the ideal kinematic twin (the same drive computer, no
+physics: :mod:`odolab.robots.ideal`) over the last physical run; when the slider
+rests for :data:`SETTLE_S` (or Run is pressed) the physics runs and replaces the
+preview.  ``app.preview()`` and ``app.run()`` are what the sliders and the button
+call, so a notebook, a test and ``odolab bench`` drive the same code path.
 """
 from __future__ import annotations
 
+import asyncio
+import html
+
 import ipywidgets as w
-import matplotlib.pyplot as plt
 import numpy as np
 
 from odolab import tracks
 from odolab.course import plots, tables
+from odolab.course.live import LiveFigure
 from odolab.errors import DiffDriveErrors
 from odolab.experiments import drive_once
-from odolab.experiments.track import steering_calibration, track_protocol
+from odolab.experiments.diffdrive import ideal_counts, ideal_path
+from odolab.experiments.track import steering_calibration, track_protocol, track_runs
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.robots.carlike import Steering
 
 _STYLE = {"description_width": "11em"}
 _LAYOUT = w.Layout(width="30em")
+SETTLE_S = 0.4
+"""Seconds a slider must rest before the physics re-runs on its own."""
+PREVIEW_GAP_S = 0.05
+"""While a slider is dragged, previews are drawn at most this often (the last value always is)."""
+PREVIEW = {"color": "0.45", "ls": "--", "lw": 1.4, "label": "ideal twin (preview)", "animated": True}
 
 
 def percent_slider(description, value=0.0, low=-3.0, high=3.0, step=0.05):
-    """A slider for a relative error in %."""
+    """A slider for a relative error in %; it reports every move while dragged (``continuous_update``)."""
     return w.FloatSlider(value=value, min=low, max=high, step=step, description=description,
-                         readout_format="+.2f", style=_STYLE, layout=_LAYOUT)
+                         readout_format="+.2f", style=_STYLE, layout=_LAYOUT, continuous_update=True)
 
 
 def error_panel_diffdrive():
@@ -39,26 +55,86 @@ def error_panel_diffdrive():
     }
 
 
+def _running_loop():
+    """The kernel's event loop while a widget message is handled, else None."""
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
+
+
 def run_button(description="Run"):
     """The run button of every app."""
     return w.Button(description=description, button_style="primary", icon="play")
 
 
 class _App:
-    """What every app shares: a run button that is disabled while it runs, a status line."""
+    """What every app shares: a live figure, a preview on every slider move, a physics run on
+    Run or when the sliders rest, a status line.  Subclasses give ``settings()``,
+    ``simulate()``, ``draw_result()`` and ``preview_path()``."""
+
+    def _start(self, figure, controls):
+        self.figure = figure
+        self.button = run_button()
+        self.status = w.HTML()
+        self.table = w.HTML()                     # an app's table, as preformatted text
+        self.result, self._ran = None, None
+        self._timer = self._trailing = None
+        self._last_preview = -np.inf
+        self.button.on_click(lambda _: self.run())
+        for slider in self.errors.values():
+            slider.observe(self._moved, names="value")
+        self.widget = w.VBox([w.HTML("<b>Errors</b>"), *self.errors.values(), w.HTML("<b>Drive</b>"),
+                              *controls, self.button, self.status, figure.widget, self.table])
 
     def run(self):
         """Simulate and redraw; the button is disabled meanwhile.  Returns the result."""
+        for pending in (self._timer, self._trailing):    # this run answers every pending move
+            if pending is not None:
+                pending.cancel()
+        self._timer = self._trailing = None
         self.button.disabled = True
-        self.status.value = "running…"
+        self.status.value = "running the physics…"
         try:
+            self._ran = self.settings()
             self.result = self.simulate()
-            with self.output:
-                self.output.clear_output(wait=True)
-                self.show()
+            self.draw_result()
+            self._preview.set_visible(False)
+            self.figure.draw()
         finally:
             self.button.disabled = False
         return self.result
+
+    def preview(self):
+        """Draw the ideal twin's path for the sliders' current values over the last run."""
+        x, y = self.preview_path()
+        self._preview.set_data(x, y)
+        self._preview.set_visible(True)
+        self.figure.blit()
+        return x, y
+
+    def _moved(self, _change):
+        loop = _running_loop()
+        if loop is None:                          # a script or a test: preview at once, run() is explicit
+            self.preview()
+            return
+        if loop.time() - self._last_preview >= PREVIEW_GAP_S:
+            self._preview_now()
+        elif self._trailing is None:              # throttled: the latest value is drawn a moment later
+            self._trailing = loop.call_later(PREVIEW_GAP_S, self._preview_now)
+        if self._timer is not None:
+            self._timer.cancel()
+        self._timer = loop.call_later(SETTLE_S, self._settled)   # the physics once the sliders rest
+
+    def _preview_now(self):
+        self._trailing = None
+        self.preview()
+        self._last_preview = _running_loop().time()
+
+    def _settled(self):
+        self._timer = None
+        if self.settings() != self._ran:          # a notebook's own run() may have done it already
+            self.run()
 
     def _ipython_display_(self):
         from IPython.display import display
@@ -71,6 +147,9 @@ class DriveApp(_App):
     The panel injects wheel-diameter and wheel-base errors; the drive panel
     chooses the path (1 m square, 1 m line, one turn on the spot), the speed
     and the floor's μ.  ``app.result`` holds the last :class:`~odolab.tracks.DriveLog`.
+    The preview is exact for the ideal twin: its encoders log the same counts
+    whatever its true geometry (:func:`~odolab.experiments.diffdrive.ideal_counts`),
+    so each slider move only re-integrates them (:func:`~odolab.experiments.diffdrive.ideal_path`).
     """
 
     PATHS = {
@@ -79,7 +158,7 @@ class DriveApp(_App):
         "spin 360°": lambda v: tracks.spin(2 * np.pi, 4 * v),
     }
 
-    def __init__(self, seed=0):
+    def __init__(self, seed=0, backend=None):
         self.seed = seed
         self.errors = error_panel_diffdrive()
         self.path = w.Dropdown(options=list(self.PATHS), description="path", style=_STYLE,
@@ -88,30 +167,51 @@ class DriveApp(_App):
                                    style=_STYLE, layout=_LAYOUT)
         self.mu = w.FloatSlider(value=0.8, min=0.05, max=1.0, step=0.05, description="floor μ",
                                 style=_STYLE, layout=_LAYOUT)
-        self.button = run_button()
-        self.status = w.HTML()
-        self.output = w.Output()
-        self.button.on_click(lambda _: self.run())
-        self.result = None
-        self.widget = w.VBox([w.HTML("<b>Errors</b>"), *self.errors.values(),
-                              w.HTML("<b>Drive</b>"), self.path, self.speed, self.mu,
-                              self.button, self.status, self.output])
+        self._counts = {}
+        figure = LiveFigure(figsize=(6.0, 4.5), backend=backend)
+        ax = figure.axes[0]
+        (self._true,) = ax.plot([], [], color=plots.COLORS["true"], lw=2, label="true path (pen)")
+        (self._odometry,) = ax.plot([], [], color=plots.COLORS["odometry"], lw=1.5, ls="--", label="odometry")
+        (self._preview,) = ax.plot([], [], **PREVIEW)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(loc="best", fontsize="small")
+        self._start(figure, [self.path, self.speed, self.mu])
+        figure.draw()
+
+    def settings(self):
+        return (tuple(s.value for s in self.errors.values()), self.path.value, self.speed.value, self.mu.value)
+
+    def true_geometry(self):
+        """The robot the sliders describe (DiffDriveGeometry, m)."""
+        errors = DiffDriveErrors(**{k: s.value / 100 for k, s in self.errors.items()})
+        return errors.apply(DiffDriveGeometry())
 
     def simulate(self):
         """Run the chosen path with the panel's settings; return the DriveLog."""
-        errors = DiffDriveErrors(**{k: s.value / 100 for k, s in self.errors.items()})
         program = self.PATHS[self.path.value](self.speed.value)
-        return drive_once(program, errors.apply(DiffDriveGeometry()), mu=self.mu.value,
-                          seed=self.seed)
+        return drive_once(program, self.true_geometry(), mu=self.mu.value, seed=self.seed)
 
-    def show(self):
+    def preview_path(self):
+        """The ideal twin's true path (x, y arrays, m) for the sliders' current errors."""
+        key = (self.path.value, self.speed.value)
+        if key not in self._counts:               # one twin run per path and speed, then reused
+            self._counts[key] = ideal_counts(self.PATHS[key[0]](key[1]))
+        path = ideal_path(self._counts[key], self.true_geometry())
+        return path[:, 0], path[:, 1]
+
+    def draw_result(self):
         """The paths of the last run, and its final position error."""
-        end_error = np.hypot(*(self.result.pose[-1, :2] - self.result.pose[0, :2]
-                               - self.result.odometry[-1, :2]))
+        log = self.result
+        true = log.pose - log.pose[0]
+        end_error = np.hypot(*(true[-1, :2] - log.odometry[-1, :2]))
         self.status.value = f"final position error: {end_error * 1000:.1f} mm"
-        fig, ax = plots.new_axes()
-        plots.paths(ax, self.result)
-        plt.show()
+        self._true.set_data(true[:, 0], true[:, 1])
+        self._odometry.set_data(log.odometry[:, 0], log.odometry[:, 1])
+        ax = self.figure.axes[0]
+        ax.relim()
+        ax.autoscale_view()
 
 
 class TrackApp(_App):
@@ -119,10 +219,14 @@ class TrackApp(_App):
 
     Error panel: tread and each rear wheel's diameter (%), steering offset (°);
     drive panel: noise, speed, laps per direction.  ``app.result`` holds the
-    last :class:`~odolab.experiments.track.TrackResult`.
+    last :class:`~odolab.experiments.track.TrackResult`.  The preview is the ideal
+    twin's CCW lap (:func:`~odolab.experiments.track.track_runs` with
+    ``model="kinematic"``): the same computer and the same steering fit, no slip.
     """
 
-    def __init__(self, seed=0, runs=10):
+    METHODS = ("uncalibrated", "small_angle", "exact")
+
+    def __init__(self, seed=0, runs=10, backend=None):
         self.seed = seed
         self.errors = {"tread": percent_slider("tread (%)", 3.5, -6.0, 6.0, 0.1),
                        "right_wheel_diameter": percent_slider("right wheel Ø (%)", 2.1, -4.0, 4.0),
@@ -134,16 +238,15 @@ class TrackApp(_App):
                                    style=_STYLE, layout=_LAYOUT)
         self.runs = w.IntSlider(value=runs, min=1, max=30, description="laps each way", style=_STYLE,
                                 layout=_LAYOUT)
-        self.button = run_button()
-        self.progress = w.IntProgress(value=0, min=0, max=2, description="progress", style=_STYLE)
-        self.status = w.HTML()
-        self.output = w.Output()
-        self.button.on_click(lambda _: self.run())
-        self.result = None
         self._fits = {}
-        self.widget = w.VBox([w.HTML("<b>Errors</b>"), *self.errors.values(), self.offset,
-                              w.HTML("<b>Drive</b>"), self.noise, self.speed, self.runs,
-                              self.button, self.progress, self.status, self.output])
+        figure = LiveFigure(1, 3, figsize=(15.0, 4.4), backend=backend)
+        (self._preview,) = figure.axes[2].plot([], [], **PREVIEW)
+        self._start(figure, [self.offset, self.noise, self.speed, self.runs])
+        figure.draw()
+
+    def settings(self):
+        return (tuple(s.value for s in self.errors.values()), self.offset.value, self.noise.value,
+                self.speed.value, self.runs.value)
 
     def true_geometry(self):
         """The car the sliders describe (CarGeometry, m)."""
@@ -153,28 +256,40 @@ class TrackApp(_App):
                            n.right_wheel_diameter * (1 + e["right_wheel_diameter"]),
                            n.left_wheel_diameter * (1 + e["left_wheel_diameter"]))
 
-    def simulate(self):
-        """Run the protocol with the panels' settings; return the TrackResult."""
-        self.progress.value = 0
+    def _steering_fit(self):
         offset = np.radians(self.offset.value)
         key = (offset, self.noise.value)
         if key not in self._fits:                       # the servo did not change: reuse its fit
             self._fits[key] = steering_calibration(Steering(offset=offset), noise=self.noise.value,
                                                    seed=self.seed)
-        self.progress.value = 1
-        return track_protocol(true=self.true_geometry(), runs=self.runs.value, speed=self.speed.value,
-                              noise=self.noise.value, seed=self.seed, steering_offset=offset,
-                              steering_fit=self._fits[key])
+        return self._fits[key]
 
-    def show(self):
-        """The methods' table, the final-position clouds and one lap's paths."""
-        self.progress.value = 2
+    def simulate(self):
+        """Run the protocol with the panels' settings; return the TrackResult."""
+        fit = self._steering_fit()
+        return track_protocol(true=self.true_geometry(), runs=self.runs.value, speed=self.speed.value,
+                              noise=self.noise.value, seed=self.seed, steering_offset=np.radians(self.offset.value),
+                              steering_fit=fit)
+
+    def preview_path(self):
+        """The ideal twin's CCW lap (x, y arrays in the track frame, m) for the sliders' current values."""
+        fit = self._steering_fit()
+        steering = Steering(offset=np.radians(self.offset.value))
+        (_, run) = track_runs(self.true_geometry(), steering=steering, belief=fit.belief, runs=1,
+                              speed=self.speed.value, noise="none", seed=self.seed, model="kinematic")
+        path = run.log.pose - run.origin
+        return path[:, 0], path[:, 1]
+
+    def draw_result(self):
+        """The methods' table, the final-position clouds and one lap's paths, in the same figure."""
         exact = self.result.errors["exact"]
         self.status.value = (f"position RMSE after exact calibration: {exact.position_rmse * 1000:.0f} mm "
                              f"({self.result.elapsed_s:.1f} s)")
-        print(tables.format_track(self.result))
-        fig, ax = plt.subplots(1, 3, figsize=(15, 4.4))
-        plots.final_position_clouds(ax[0], self.result, "cw")
-        plots.final_position_clouds(ax[1], self.result, "ccw")
-        plots.track_paths(ax[2], *self.result.paths("ccw"), title="CCW: odometry by method")
-        plt.show()
+        self.table.value = f"<pre>{html.escape(tables.format_track(self.result))}</pre>"
+        clouds, ccw, paths = self.figure.axes
+        for ax in (clouds, ccw, paths):
+            ax.cla()
+        plots.final_position_clouds(clouds, self.result, "cw", self.METHODS)
+        plots.final_position_clouds(ccw, self.result, "ccw", self.METHODS)
+        plots.track_paths(paths, *self.result.paths("ccw", self.METHODS), title="CCW: odometry by method")
+        (self._preview,) = paths.plot([], [], **PREVIEW)

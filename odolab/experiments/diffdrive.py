@@ -25,8 +25,8 @@ from odolab.calibration import twincat
 from odolab.calibration.umbmark import UMBmarkResult, umbmark
 from odolab.drive import drive
 from odolab.errors import FloorNoise, MeasurementNoise
-from odolab.kinematics.geometry import DiffDriveGeometry
-from odolab.kinematics.odometry import in_start_frame, position_rms
+from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
+from odolab.kinematics.odometry import from_counts, in_start_frame, position_rms
 from odolab.physics.world import World
 from odolab.robots.diffdrive import DiffDriveRobot
 from odolab.robots.ideal import IdealDiffDrive, IdealWorld
@@ -124,6 +124,26 @@ def drive_once(program, true=None, nominal=DiffDriveGeometry(), *, mu=0.8, patch
     robot = DiffDriveRobot(world, nominal, true)
     (log,) = drive([robot], [program], increments_per_rev=setup.increments_per_rev, method=setup.method)
     return log
+
+
+def ideal_counts(program, nominal=DiffDriveGeometry(), setup=Setup()):
+    """The encoder log (n, 2) of the ideal twin driving ``program`` (see :mod:`odolab.tracks`).
+
+    The twin's wheels turn exactly as its computer commands and never slip, and the
+    computer sees only its encoders, so this log is the same whatever the robot's true
+    geometry: :func:`ideal_path` turns it into any true geometry's path at once.
+    """
+    world = IdealWorld(seed=0)
+    (log,) = drive([IdealDiffDrive(world, nominal)], [program], increments_per_rev=setup.increments_per_rev,
+                   method=setup.method)
+    return log.counts
+
+
+def ideal_path(counts, true, increments_per_rev=INCREMENTS_PER_REV_TWINCAT):
+    """The true axle path (n, 3) of an ideal robot of geometry ``true`` whose encoders logged ``counts``:
+    each wheel's travel, counts × π·D_true/N (Eq. 14), integrated along exact arcs (Eqs. 5–10)."""
+    sf = scale_factor(np.array([true.right_wheel_diameter, true.left_wheel_diameter]), increments_per_rev)
+    return from_counts(counts, sf, true.wheel_base, "arc")
 
 
 MODELS = ("physics", "kinematic")

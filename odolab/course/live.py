@@ -1,0 +1,90 @@
+"""Figures that stay: one matplotlib figure per app, its artists updated in place.
+
+A :class:`LiveFigure` is drawn once and then only changed: an app moves its lines
+(``set_data``), points (``set_offsets``) and texts, and calls :meth:`LiveFigure.draw`.
+Artists that move on every slider step (``set_animated(True)``) are *blitted*: the
+rest of the figure is rendered once per :meth:`~LiveFigure.draw` and kept, and
+:meth:`~LiveFigure.blit` only paints the moving artists over that background.
+Where ``ipympl`` is installed the figure is an ipympl canvas widget, the JupyterLab
+way of interactive matplotlib, and a draw sends only the changed pixels; elsewhere
+(a plain ``nbconvert``, nbval, a kernel without ipympl) the figure is rendered by
+Agg into an ``ipywidgets.Image`` that is replaced in place.  Either way the
+notebook's own backend is left alone, so the notebooks' static figures and their
+stored outputs do not depend on which of the two is active.
+
+>>> live = LiveFigure(backend="image")
+>>> (line,) = live.axes[0].plot([0, 1], [0, 1])
+>>> line.set_data([0, 1], [1, 0]); live.draw(); bytes(live.widget.value[:4])
+b'\\x89PNG'
+"""
+from __future__ import annotations
+
+import importlib.util
+import io
+import os
+
+import ipywidgets as w
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from PIL import Image
+
+BACKENDS = ("ipympl", "image")
+"""``ipympl``: an interactive canvas widget; ``image``: an Agg-rendered PNG in an Image widget."""
+
+
+def default_backend():
+    """``ipympl`` where it is installed, else ``image``; ``ODOLAB_APP_BACKEND`` overrides."""
+    chosen = os.environ.get("ODOLAB_APP_BACKEND")
+    if chosen:
+        if chosen not in BACKENDS:
+            raise ValueError(f"ODOLAB_APP_BACKEND must be one of {BACKENDS}, got {chosen!r}")
+        return chosen
+    return "ipympl" if importlib.util.find_spec("ipympl") else "image"
+
+
+class LiveFigure:
+    """One figure of ``nrows`` × ``ncols`` axes (``axes``, flat) shown by ``widget``.
+
+    ``figsize`` in inches; ``backend`` one of :data:`BACKENDS` (default :func:`default_backend`).
+    """
+
+    def __init__(self, nrows=1, ncols=1, figsize=(6.0, 4.5), backend=None, dpi=80):
+        self.backend = backend or default_backend()
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
+        self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+        self.axes = list(self.figure.subplots(nrows, ncols, squeeze=False).ravel())
+        if self.backend == "ipympl":
+            from ipympl.backend_nbagg import Canvas, FigureManager
+            canvas = Canvas(self.figure)
+            FigureManager(canvas, 0)
+            canvas.header_visible = False
+            canvas.toolbar_visible = False
+            self.widget = canvas
+        else:
+            FigureCanvasAgg(self.figure)
+            self.widget = w.Image(format="png")
+
+    def draw(self):
+        """Render everything: the still artists once into a kept background, then the moving ones."""
+        canvas = self.figure.canvas
+        canvas.draw()                             # Agg render of every artist not animated
+        self.figure.set_layout_engine("none")     # the layout is found once; a blit must not move it
+        self._background = canvas.copy_from_bbox(self.figure.bbox)
+        self.blit()
+
+    def blit(self):
+        """Paint the animated artists over the kept background and show the result (fast)."""
+        canvas = self.figure.canvas
+        canvas.restore_region(self._background)
+        for artist in self.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
+            artist.axes.draw_artist(artist) if getattr(artist, "axes", None) else self.figure.draw_artist(artist)
+        if self.backend == "ipympl":
+            canvas.blit(self.figure.bbox)         # the canvas widget sends the changed pixels
+            if canvas.syncing_data_url:           # no browser view yet: give it its first frame and
+                canvas._repr_mimebundle_()        # size, as ipympl does when a canvas is displayed alone
+        else:
+            buffer = io.BytesIO()
+            Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buffer, format="png", compress_level=1)
+            self.widget.value = buffer.getvalue()
