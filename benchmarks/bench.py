@@ -116,70 +116,102 @@ def _live_apps():
     return preview, run
 
 
-def _notebooks():
-    """Seconds to execute each notebook of the course on a fresh kernel."""
+def _notebook(path):
+    """Seconds to execute one notebook of the course on a fresh kernel."""
     import nbformat
     from nbclient import NotebookClient
-    folder = Path(__file__).resolve().parents[1] / "notebooks"
-    out = {}
-    for path in sorted(folder.glob("*.ipynb")):
-        nb = nbformat.read(path, as_version=4)
-        _, out[path.name] = _timed(NotebookClient(nb, timeout=600, resources={"metadata": {"path": str(folder)}})
-                                   .execute)
-    return out
+    nb = nbformat.read(path, as_version=4)
+    return _timed(NotebookClient(nb, timeout=600, resources={"metadata": {"path": str(path.parent)}}).execute)[1]
+
+
+def _one_line(error):
+    """An exception as one line: its type and the first line of its message."""
+    text = str(error).strip().splitlines()
+    return f"{type(error).__name__}: {text[0] if text else ''}".rstrip(": ")
+
+
+class _Parts:
+    """Each part of the bench measured on its own: a part that fails is reported, the rest still runs."""
+
+    def __init__(self):
+        self.errors = {}
+
+    def __call__(self, name, fn, *args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except Exception as error:  # one part's failure must not lose the other parts' figures
+            self.errors[name] = _one_line(error)
+            return None
+
+
+def _ratio(a, b):
+    return None if a is None or b is None else a / b
 
 
 def run(runs=30, generations=60, notebooks=True):
     """Measure everything; return a dict of figures (seconds, steps per second, ratios).
 
     ``runs`` track laps per direction; ``generations`` of the quadruped's evolutionary search;
-    ``notebooks`` also times every notebook (a few minutes).
+    ``notebooks`` also times every notebook (a few minutes).  A part that raises is left out
+    (``None``) and named in ``figures["errors"]`` with its error in one line.
     """
+    part = _Parts()
     paper_case = DiffDriveErrors(0.01, 0.01, -0.0084).apply(DiffDriveGeometry())
-    line_spin_s = _best(line_spin_protocol, paper_case)
-    line_spin_kinematic_s = _best(line_spin_protocol, paper_case, model="kinematic")
-    track_s = _best(track_protocol, runs=runs)
-    track_kinematic_s = _best(track_protocol, runs=runs, model="kinematic")
-    car_rate, car_bare, laps_s = _car_steps(runs)
-    dd_rate, dd_bare = _diffdrive_steps()
-    q_rate, q_bare = _quadruped_steps()
-    preview, widget_run = _live_apps()
-    _, quadruped_s = _timed(quad.quadruped_protocol, maxiter=generations)
+    line_spin_s = part("line_spin", _best, line_spin_protocol, paper_case)
+    line_spin_kinematic_s = part("line_spin_kinematic", _best, line_spin_protocol, paper_case, model="kinematic")
+    track_s = part("track_protocol", _best, track_protocol, runs=runs)
+    track_kinematic_s = part("track_kinematic", _best, track_protocol, runs=runs, model="kinematic")
+    car_rate, car_bare, laps_s = part("car_steps", _car_steps, runs) or (None, None, None)
+    dd_rate, dd_bare = part("diffdrive_steps", _diffdrive_steps) or (None, None)
+    q_rate, q_bare = part("quadruped_steps", _quadruped_steps) or (None, None)
+    quadruped = part("quadruped_protocol", _timed, quad.quadruped_protocol, maxiter=generations)
+    preview, widget_run = part("live_apps", _live_apps) or ({}, {})
     rates = {"diffdrive": dd_rate, "carlike": car_rate, "quadruped": q_rate}
     bares = {"diffdrive": dd_bare, "carlike": car_bare, "quadruped": q_bare}
     figures = {
         "line_spin_s": line_spin_s,
         "track_protocol_s": track_s,
-        "over_kinematic": {"diffdrive": line_spin_s / line_spin_kinematic_s, "carlike": track_s / track_kinematic_s},
+        "over_kinematic": {"diffdrive": _ratio(line_spin_s, line_spin_kinematic_s),
+                           "carlike": _ratio(track_s, track_kinematic_s)},
         "kinematic_s": {"line_spin": line_spin_kinematic_s, "track_protocol": track_kinematic_s},
-        "widget_interaction_s": _widget_interaction(),
+        "widget_interaction_s": part("widget_interaction", _widget_interaction),
         "widget_preview_s": preview,
         "widget_run_s": widget_run,
         "track_laps_s": laps_s,
-        "quadruped_s": quadruped_s,
+        "quadruped_s": None if quadruped is None else quadruped[1],
         "robot_steps_per_s": rates,
         "bare_pymunk_steps_per_s": bares,
-        "over_bare_pymunk": {name: bares[name] / rates[name] for name in rates},
+        "over_bare_pymunk": {name: _ratio(bares[name], rates[name]) for name in rates},
     }
     if notebooks:
-        figures["notebook_s"] = _notebooks()
+        folder = Path(__file__).resolve().parents[1] / "notebooks"
+        figures["notebook_s"] = {path.name: part(f"notebook:{path.stem}", _notebook, path)
+                                 for path in sorted(folder.glob("*.ipynb"))}
+    figures["errors"] = part.errors
     return figures
 
+
+def _f(value, spec, unit=""):
+    """``value`` formatted by ``spec``, or "failed" for a part that did not run."""
+    return "failed" if value is None else f"{value:{spec}}{unit}"
+
+
 def format_report(figures):
-    """The figures as lines of text."""
+    """The figures as lines of text; a failed part reads "failed", and its error is listed last."""
     rs, bare, over = (figures[k] for k in ("robot_steps_per_s", "bare_pymunk_steps_per_s", "over_bare_pymunk"))
+    kin = figures["over_kinematic"]
     return "\n".join([
-        f"line-spin protocol (15 runs):         {figures['line_spin_s']:6.2f} s",
-        f"track protocol (steering + 30 + 30):  {figures['track_protocol_s']:6.2f} s "
-        f"(laps alone {figures['track_laps_s']:.2f} s)",
-        f"quadruped protocol (walks + both fits): {figures['quadruped_s']:6.2f} s",
-        f"physics over the kinematic model: line-spin {figures['over_kinematic']['diffdrive']:.1f}×, "
-        f"track {figures['over_kinematic']['carlike']:.1f}×",
-        f"one widget interaction (track app, one lap each way): {figures['widget_interaction_s']:.2f} s",
+        f"line-spin protocol (15 runs):         {_f(figures['line_spin_s'], '6.2f', ' s')}",
+        f"track protocol (steering + 30 + 30):  {_f(figures['track_protocol_s'], '6.2f', ' s')} "
+        f"(laps alone {_f(figures['track_laps_s'], '.2f', ' s')})",
+        f"quadruped protocol (walks + both fits): {_f(figures['quadruped_s'], '6.2f', ' s')}",
+        f"physics over the kinematic model: line-spin {_f(kin['diffdrive'], '.1f', '×')}, "
+        f"track {_f(kin['carlike'], '.1f', '×')}",
+        f"one widget interaction (track app, one lap each way): {_f(figures['widget_interaction_s'], '.2f', ' s')}",
         *(f"{name} app: a slider step's preview {figures['widget_preview_s'][name] * 1000:.0f} ms, "
           f"a physics run {figures['widget_run_s'][name]:.2f} s" for name in figures["widget_preview_s"]),
-        *(f"{name:9} {rs[name]:10.0f} robot-steps/s; bare pymunk {bare[name]:10.0f}/s "
-          f"(simulation is {over[name]:.1f}× slower than stepping the same bodies)" for name in rs),
-        *(f"notebook {name}: {seconds:.1f} s" for name, seconds in figures.get("notebook_s", {}).items()),
+        *(f"{name:9} {_f(rs[name], '10.0f')} robot-steps/s; bare pymunk {_f(bare[name], '10.0f')}/s "
+          f"(simulation is {_f(over[name], '.1f', '×')} slower than stepping the same bodies)" for name in rs),
+        *(f"notebook {name}: {_f(seconds, '.1f', ' s')}" for name, seconds in figures.get("notebook_s", {}).items()),
+        *(f"FAILED {name}: {error}" for name, error in figures["errors"].items()),
     ])
-

@@ -247,6 +247,7 @@ def _bench_module():
 def _bench(args):
     bench = _bench_module()
     figures = bench.run(runs=args.runs, generations=args.generations, notebooks=not args.no_notebooks)
+    args.failed = bool(figures["errors"])             # every figure is still printed; the status says so
     return figures if args.json else bench.format_report(figures)
 
 
@@ -382,4 +383,4 @@ def main(argv=None):
     except ValueError as err:
         parser.exit(2, f"odolab: error: {err}\n")
     print(json.dumps(out, indent=2) if args.json else out)
-    return 0
+    return 1 if getattr(args, "failed", False) else 0

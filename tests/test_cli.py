@@ -96,10 +96,21 @@ def test_track_bad_input(args, needle):
     assert needle in proc.stderr.strip().splitlines()[-1]
 
 
-def test_bench_reports_ratios_measured_in_one_run():
-    from odolab.cli import _bench_module
-    figures = _bench_module().run(runs=2, generations=2, notebooks=False)
-    for robot in ("diffdrive", "carlike", "quadruped"):
+def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(monkeypatch, capsys):
+    """One part raises (as notebook 05's download did offline): its error is reported in one line, every
+    other figure is still printed as JSON, and the exit status says that something failed."""
+    from odolab import cli
+    bench = cli._bench_module()
+
+    def offline():
+        raise ConnectionError("Failed to resolve 'raw.githubusercontent.com'\n(a long traceback)")
+    monkeypatch.setattr(bench, "_quadruped_steps", offline)
+    monkeypatch.setattr(cli, "_bench_module", lambda: bench)
+    assert cli.main(["bench", "--runs", "2", "--generations", "2", "--no-notebooks", "--json"]) == 1
+    figures = json.loads(capsys.readouterr().out)
+    assert figures["errors"] == {"quadruped_steps": "ConnectionError: Failed to resolve 'raw.githubusercontent.com'"}
+    assert figures["robot_steps_per_s"]["quadruped"] is None and figures["over_bare_pymunk"]["quadruped"] is None
+    for robot in ("diffdrive", "carlike"):
         rate, bare = figures["robot_steps_per_s"][robot], figures["bare_pymunk_steps_per_s"][robot]
         assert rate > 0 and bare > 0
         assert figures["over_bare_pymunk"][robot] == pytest.approx(bare / rate)
@@ -110,15 +121,12 @@ def test_bench_reports_ratios_measured_in_one_run():
     for robot in ("diffdrive", "carlike"):
         assert figures["over_kinematic"][robot] > 0
         assert figures["kinematic_s"]["line_spin" if robot == "diffdrive" else "track_protocol"] > 0
+    assert "FAILED quadruped_steps: ConnectionError" in bench.format_report(figures)
 
 
 def test_log_json_on_a_real_square(capsys):
-    import os
-    from pathlib import Path
-    data = Path(os.environ.get("ODOLAB_DATA", Path(__file__).resolve().parents[2] / "shared" / "data" / "optiodom"))
-    folder = data / "diff" / "square" / "230620202042"
-    if not folder.exists():
-        pytest.skip(f"OptiOdom recordings not found under {data}")
+    from odolab.recordings import datasets
+    folder = datasets.fetch("diff/square/230620202042")
     assert main(["log", str(folder), "--method", "umbmark", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     for key in ("E_b", "E_d", "wheel_base_m", "wheel_diameters_m", "final_pos_rms_before_m",

@@ -1,16 +1,11 @@
 """The function exercises' checks: a right implementation passes, a wrong one fails naming its case."""
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from odolab.calibration import recorded
 from odolab.course import function_checks as fc
+from odolab.recordings.datasets import fetch
 from odolab.recordings.optiodom import read_dataset
-
-DATA = Path(os.environ.get("ODOLAB_DATA", Path(__file__).resolve().parents[2] / "shared" / "data" / "optiodom"))
-SQUARE = DATA / "diff" / "square" / "230620202042"
 
 
 def pose_update(pose, counts_right, counts_left, metres_per_increment, wheel_base):
@@ -120,9 +115,8 @@ def test_the_hidden_cases_do_not_depend_on_the_learners_seed():
     assert np.array_equal(first, [c.expected for c in fc.pose_update_cases()])
 
 
-@pytest.mark.skipif(not SQUARE.is_dir(), reason=f"OptiOdom recording not found at {SQUARE}")
 def test_the_residual_check_on_a_real_log():
-    dataset = read_dataset(SQUARE)
+    dataset = read_dataset(fetch("diff/square/230620202042"))
     def residuals(p, runs, metadata):
         d = metadata.wheel_diameters
         g = recorded.LogGeometry((d[0] * p[0], d[1] * p[1]), metadata.wheel_base * p[2])

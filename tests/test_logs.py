@@ -1,6 +1,6 @@
 """Recorded runs: the OptiOdom layout read and validated, simulated runs exported, calibrated."""
-import os
 import shutil
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -8,14 +8,12 @@ import pytest
 
 from odolab.experiments import recorded, umbmark_experiment
 from odolab.kinematics.geometry import DiffDriveGeometry
-from odolab.recordings import optiodom
+from odolab.recordings import datasets, optiodom
 
-DATA = Path(os.environ.get("ODOLAB_DATA", Path(__file__).resolve().parents[2] / "shared" / "data" / "optiodom"))
-SQUARES = sorted((DATA / "diff" / "square").glob("*")) if DATA.exists() else []
-needs_data = pytest.mark.skipif(not SQUARES, reason=f"OptiOdom recordings not found under {DATA}")
+SQUARES = [datasets.fetch(n) for n in datasets.names() if n.startswith("diff/square/")]
+"""The three square recordings, as the package ships them (or as ODOLAB_DATA overrides them)."""
 
 
-@needs_data
 @pytest.mark.parametrize("folder", SQUARES, ids=lambda p: p.name)
 def test_umbmark_lowers_the_final_error_several_times_on_real_squares(folder):
     ds = optiodom.read_dataset(folder)
@@ -25,7 +23,6 @@ def test_umbmark_lowers_the_final_error_several_times_on_real_squares(folder):
     assert result.final_pos_rms_after < 0.008                    # millimetres after
 
 
-@needs_data
 def test_umbmark_finds_one_physical_robot_up_to_the_common_scale():
     """Nominal b 0.200/0.205 and D 0.084/0.085: the estimates agree as b/D, not as b."""
     found = [recorded.calibrate(optiodom.read_dataset(f), "umbmark").geometry for f in SQUARES]
@@ -35,7 +32,6 @@ def test_umbmark_finds_one_physical_robot_up_to_the_common_scale():
     assert max(bases) - min(bases) > 0.002                       # the scale the square cannot see
 
 
-@needs_data
 def test_least_squares_does_at_least_as_well_as_umbmark_on_held_out_runs():
     """Every run predicted by a fit without its CW/CCW pair, pooled over the square recordings."""
     held = recorded.compare_held_out([optiodom.read_dataset(f) for f in SQUARES])
@@ -45,16 +41,14 @@ def test_least_squares_does_at_least_as_well_as_umbmark_on_held_out_runs():
     assert held.rms("least_squares") < np.sqrt(np.mean(np.sum(before ** 2, axis=1))) / 4
 
 
-@needs_data
 def test_line_spin_on_the_ivanjko_path():
-    ds = optiodom.read_dataset(DATA / "diff" / "ivanjko" / "250620201618")
+    ds = optiodom.read_dataset(datasets.fetch("diff/ivanjko/250620201618"))
     g = recorded.calibrate(ds, "line_spin").geometry
     assert 0.195 < g.wheel_base < 0.206 and 0.083 < g.wheel_diameters[0] < 0.0845
 
 
-@needs_data
 def test_least_squares_calibrates_the_tricycle():
-    for folder in sorted((DATA / "tricyc" / "square").glob("*")):
+    for folder in [datasets.fetch(n) for n in datasets.names() if n.startswith("tricyc/square/")]:
         result = recorded.calibrate(optiodom.read_dataset(folder), "least_squares")
         assert result.final_pos_rms_after < result.final_pos_rms_before / 5
 
@@ -82,7 +76,6 @@ def _copy(tmp_path):
     return dst
 
 
-@needs_data
 def test_truncated_file_names_file_and_line(tmp_path):
     folder = _copy(tmp_path)
     run = folder / f"{folder.name}_run-03.csv"
@@ -92,7 +85,6 @@ def test_truncated_file_names_file_and_line(tmp_path):
         optiodom.read_dataset(folder)
 
 
-@needs_data
 def test_nan_names_file_and_line(tmp_path):
     folder = _copy(tmp_path)
     run = folder / f"{folder.name}_run-02.csv"
@@ -105,7 +97,6 @@ def test_nan_names_file_and_line(tmp_path):
         optiodom.read_dataset(folder)
 
 
-@needs_data
 def test_missing_metadata_field_and_unequal_cw_ccw(tmp_path):
     folder = _copy(tmp_path)
     meta = folder / f"{folder.name}_metadata.csv"
@@ -120,7 +111,6 @@ def test_missing_metadata_field_and_unequal_cw_ccw(tmp_path):
         recorded.calibrate(ds, "umbmark")
 
 
-@needs_data
 def test_run_count_and_time_order(tmp_path):
     folder = _copy(tmp_path)
     (folder / f"{folder.name}_run-06.csv").unlink()
@@ -135,10 +125,9 @@ def test_run_count_and_time_order(tmp_path):
         optiodom.read_dataset(folder)
 
 
-@needs_data
 def test_datasets_fetch_offline_from_odolab_data_and_verify(monkeypatch, tmp_path):
-    from odolab.recordings import datasets
-    monkeypatch.setenv("ODOLAB_DATA", str(DATA))
+    source = datasets.fetch("diff/square/230620202042")
+    monkeypatch.setenv("ODOLAB_DATA", str(source.parents[2]))
     assert "diff/square/230620202042" in datasets.names()
     folder = datasets.fetch("diff/square/230620202042")
     assert optiodom.read_dataset(folder).metadata.side == 0.75
@@ -146,10 +135,33 @@ def test_datasets_fetch_offline_from_odolab_data_and_verify(monkeypatch, tmp_pat
         datasets.fetch("diff/square/000")
     # a copy with one changed byte is refused
     copy = tmp_path / "diff" / "square" / "230620202042"
-    shutil.copytree(DATA / "diff" / "square" / "230620202042", copy)
+    shutil.copytree(source, copy)
     f = copy / "230620202042_run-01.csv"
     f.chmod(0o644)
     f.write_text(f.read_text().replace("0.05", "0.06", 1))
     monkeypatch.setenv("ODOLAB_DATA", str(tmp_path))
     with pytest.raises(ValueError, match="SHA-256"):
         datasets.fetch("diff/square/230620202042")
+
+
+def test_every_registered_recording_ships_inside_the_package_and_verifies(monkeypatch, tmp_path):
+    """Offline, without ODOLAB_DATA: the package's own copy, unpacked into a fresh cache, verified."""
+    monkeypatch.delenv("ODOLAB_DATA", raising=False)
+    monkeypatch.setattr(datasets, "cache_folder", lambda: tmp_path)
+    for name in datasets.names():
+        assert datasets.packaged(name)
+        folder = datasets.fetch(name)
+        assert folder.is_relative_to(tmp_path) and optiodom.read_dataset(folder).runs
+    licence = resources.files("odolab.recordings").joinpath("data", "LICENSE").read_text()
+    assert "MIT License" in licence and "Sousa" in licence
+
+
+def test_a_damaged_packaged_file_is_refused(monkeypatch, tmp_path):
+    monkeypatch.delenv("ODOLAB_DATA", raising=False)
+    monkeypatch.setattr(datasets, "cache_folder", lambda: tmp_path)
+    monkeypatch.setattr(datasets, "registry", lambda: {**REGISTRY, next(iter(REGISTRY)): "0" * 64})
+    with pytest.raises(ValueError, match="SHA-256"):
+        datasets.fetch(str(Path(next(iter(REGISTRY))).parent))
+
+
+REGISTRY = datasets.registry()

@@ -31,16 +31,19 @@ def test_readme_notebook_exists():
 def test_binder_installs_the_course_with_the_pins_ci_uses():
     import tomllib
     requirements = (ROOT / "binder" / "requirements.txt").read_text(encoding="utf-8").split()
-    assert "." in requirements and "constraints.txt" in requirements
+    assert ".[lab]" in requirements and "constraints.txt" in requirements
     pins = {}
     for line in (ROOT / "binder" / "constraints.txt").read_text(encoding="utf-8").splitlines():
         if line and not line.startswith("#"):
             name, version = line.split("==")
             pins[name.lower().replace("_", "-")] = version
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    wanted = project["dependencies"] + project["optional-dependencies"]["test"]
+    extras = project["optional-dependencies"]
+    wanted = project["dependencies"] + extras["lab"] + extras["test"]
     for requirement in wanted:
         name = re.match(r"[A-Za-z0-9_.-]+", requirement).group(0).lower().replace("_", "-")
+        if name == "odolab":                      # the test extra includes the lab extra
+            continue
         assert name in pins, f"{name} is not pinned in binder/constraints.txt"
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert 'PIP_CONSTRAINT="$PWD/binder/constraints.txt"' in ci

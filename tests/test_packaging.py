@@ -1,0 +1,87 @@
+"""What installing odolab pulls in, and what Binder will build: checked before a user finds out."""
+import json
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from importlib import metadata
+from pathlib import Path
+
+import pytest
+from packaging.requirements import Requirement
+
+ROOT = Path(__file__).resolve().parents[1]
+PROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+SERVER = {"jupyterlab", "jupyter-server", "notebook", "tornado", "pyzmq", "jupyter-client", "ipykernel"}
+"""Jupyter's server side: what a browser's Pyodide kernel cannot install."""
+
+
+def _name(requirement):
+    return re.match(r"[A-Za-z0-9_.-]+", requirement).group(0).lower().replace("_", "-")
+
+
+def _closure(requirements):
+    """Every distribution the requirements pull in (their extras not taken), from installed metadata."""
+    seen, todo = set(), [_name(r) for r in requirements]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        for text in metadata.requires(name) or []:
+            req = Requirement(text)
+            if req.marker is None or req.marker.evaluate({"extra": ""}):   # this platform, no extras
+                todo.append(_name(text))
+    return seen
+
+
+def test_the_package_itself_needs_no_jupyter_server():
+    pulled = _closure(PROJECT["dependencies"])
+    assert {"numpy", "scipy", "matplotlib", "pymunk", "ipywidgets"} <= pulled
+    assert not pulled & SERVER, f"`pip install .` would pull in {sorted(pulled & SERVER)}"
+    assert "jupyterlab" in _closure(PROJECT["optional-dependencies"]["lab"])
+
+
+def test_the_python_floor_is_the_one_ci_tests():
+    floor = re.match(r">=\s*3\.(\d+)", PROJECT["requires-python"]).group(1)
+    assert sys.version_info[:2] >= (3, int(floor))
+    assert tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["ruff"]["target-version"] == f"py3{floor}"
+
+
+def test_binder_builds_with_the_python_ci_tests():
+    runtime = (ROOT / "binder" / "runtime.txt").read_text(encoding="utf-8").strip()
+    assert runtime == f"python-{sys.version_info.major}.{sys.version_info.minor}"
+
+
+def _pip(*args, timeout=900):
+    env = {k: v for k, v in os.environ.items() if k != "PIP_CONSTRAINT"}       # the pins are the subject here
+    return subprocess.run([sys.executable, "-m", "pip", *args], capture_output=True, text=True, timeout=timeout,
+                          env=env)
+
+
+def _index_reachable(tmp_path):
+    return _pip("download", "--no-deps", "--dest", str(tmp_path), "--only-binary=:all:", "six==1.16.0", "-q",
+                timeout=120).returncode == 0
+
+
+def test_binder_pins_resolve_for_binders_python(tmp_path):
+    """pip resolves every pin of binder/constraints.txt as wheels for runtime.txt's Python (needs the index).
+
+    runtime.txt names a minor version (repo2docker takes its newest patch release); pins may need a
+    patch release (soupsieve 4.1.4 needs 3.11.5), so this resolves for CI's own patch release of it."""
+    if not _index_reachable(tmp_path / "probe"):
+        pytest.skip("the package index is not reachable (offline): Binder's resolution is checked in CI")
+    minor = (ROOT / "binder" / "runtime.txt").read_text(encoding="utf-8").strip().removeprefix("python-")
+    assert minor == f"{sys.version_info.major}.{sys.version_info.minor}"
+    version = f"{minor}.{sys.version_info.micro}"
+    pins = [line for line in (ROOT / "binder" / "constraints.txt").read_text().splitlines()
+            if line and not line.startswith("#")]
+    (tmp_path / "pins.txt").write_text("\n".join(pins))
+    run = _pip("install", "--dry-run", "--ignore-installed", "--quiet", "--report", str(tmp_path / "report.json"),
+               "--python-version", version, "--only-binary=:all:", "--no-deps", "--target", str(tmp_path / "target"),
+               "-r", str(tmp_path / "pins.txt"))
+    assert run.returncode == 0, run.stderr[-3000:]
+    resolved = {item["metadata"]["name"].lower().replace("_", "-")
+                for item in json.loads((tmp_path / "report.json").read_text())["install"]}
+    assert len(resolved) == len(pins)
