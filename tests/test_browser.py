@@ -109,6 +109,19 @@ def _app_figure(page):
     return page.evaluate(_FIGURE_JS)
 
 
+def _settled_figure(page, quiet_s=1.0, timeout_s=60.0):
+    """The app's figure once it has not changed for ``quiet_s`` (late frames of the last run arrived)."""
+    end, last, since = time.monotonic() + timeout_s, _app_figure(page), time.monotonic()
+    while time.monotonic() < end:
+        page.wait_for_timeout(100)
+        now = _app_figure(page)
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet_s:
+            return now
+    pytest.fail(f"the app's figure kept changing for {timeout_s} s")
+
+
 def _wait_for_new_figure(page, old, timeout_ms=60_000):
     """Seconds until the app's figure differs from ``old``."""
     start = time.perf_counter()
@@ -154,7 +167,7 @@ def test_track_notebook_runs_and_its_slider_changes_the_result(lab, record_prope
             _wait_until_run(page)
             status = page.locator(".widget-html-content", has_text="position RMSE after exact calibration")
             status.wait_for(state="attached", timeout=120_000)
-            before_table, before_figure = _app_table(page), _app_figure(page)
+            before_table, before_figure = _app_table(page), _settled_figure(page)
             assert before_figure, "the app's figure is not on the page"
 
             tread = page.locator(".widget-slider", has_text="tread (%)")

@@ -73,7 +73,11 @@ class _App:
     Run or when the sliders rest, a status line.  Subclasses give ``settings()``,
     ``simulate()``, ``draw_result()`` and ``preview_path()``."""
 
-    def _start(self, figure, controls):
+    def _start(self, figure, controls, errors=None):
+        for name, value in (errors or {}).items():     # before any view exists: nothing to race with
+            if name not in self.errors:
+                raise ValueError(f"errors must name sliders of {sorted(self.errors)}, got {name!r}")
+            self.errors[name].value = value
         self.figure = figure
         self.button = run_button()
         self.status = w.HTML()
@@ -146,7 +150,8 @@ class DriveApp(_App):
 
     The panel injects wheel-diameter and wheel-base errors; the drive panel
     chooses the path (1 m square, 1 m line, one turn on the spot), the speed
-    and the floor's μ.  ``app.result`` holds the last :class:`~odolab.tracks.DriveLog`.
+    and the floor's μ; ``errors`` ({slider name: %}) sets the sliders before they are shown.
+    ``app.result`` holds the last :class:`~odolab.tracks.DriveLog`.
     The preview is exact for the ideal twin: its encoders log the same counts
     whatever its true geometry (:func:`~odolab.experiments.diffdrive.ideal_counts`),
     so each slider move only re-integrates them (:func:`~odolab.experiments.diffdrive.ideal_path`).
@@ -158,7 +163,7 @@ class DriveApp(_App):
         "spin 360°": lambda v: tracks.spin(2 * np.pi, 4 * v),
     }
 
-    def __init__(self, seed=0, backend=None):
+    def __init__(self, seed=0, backend=None, errors=None):
         self.seed = seed
         self.errors = error_panel_diffdrive()
         self.path = w.Dropdown(options=list(self.PATHS), description="path", style=_STYLE,
@@ -177,7 +182,7 @@ class DriveApp(_App):
         ax.set_ylabel("y (m)")
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend(loc="best", fontsize="small")
-        self._start(figure, [self.path, self.speed, self.mu])
+        self._start(figure, [self.path, self.speed, self.mu], errors)
         figure.draw()
 
     def settings(self):
@@ -218,15 +223,16 @@ class TrackApp(_App):
     """The car on the stadium track: inject errors, run the protocol, compare the methods.
 
     Error panel: tread and each rear wheel's diameter (%), steering offset (°);
-    drive panel: noise, speed, laps per direction.  ``app.result`` holds the
-    last :class:`~odolab.experiments.track.TrackResult`.  The preview is the ideal
+    drive panel: noise, speed, laps per direction; ``errors`` ({slider name: %}) sets the
+    sliders before they are shown.  ``app.result`` holds the last
+    :class:`~odolab.experiments.track.TrackResult`.  The preview is the ideal
     twin's CCW lap (:func:`~odolab.experiments.track.track_runs` with
     ``model="kinematic"``): the same computer and the same steering fit, no slip.
     """
 
     METHODS = ("uncalibrated", "small_angle", "exact")
 
-    def __init__(self, seed=0, runs=10, backend=None):
+    def __init__(self, seed=0, runs=10, backend=None, errors=None):
         self.seed = seed
         self.errors = {"tread": percent_slider("tread (%)", 3.5, -6.0, 6.0, 0.1),
                        "right_wheel_diameter": percent_slider("right wheel Ø (%)", 2.1, -4.0, 4.0),
@@ -241,7 +247,7 @@ class TrackApp(_App):
         self._fits = {}
         figure = LiveFigure(1, 3, figsize=(15.0, 4.4), backend=backend)
         (self._preview,) = figure.axes[2].plot([], [], **PREVIEW)
-        self._start(figure, [self.offset, self.noise, self.speed, self.runs])
+        self._start(figure, [self.offset, self.noise, self.speed, self.runs], errors)
         figure.draw()
 
     def settings(self):
