@@ -102,9 +102,10 @@ def _widget_interaction():
 def _live_apps():
     """Per app, seconds of one slider step's preview (the ideal twin's path blitted into the live
     figure) and of one physics run redrawn in place: the code path the sliders and Run take."""
-    from odolab.course.widgets import DriveApp, TrackApp
+    from odolab.course.widgets import DriveApp, LineSpinApp, TrackApp
     preview, run = {}, {}
-    for name, app, slider in (("drive", DriveApp(), "wheel_base"), ("track", TrackApp(runs=1), "tread")):
+    for name, app, slider in (("drive", DriveApp(), "wheel_base"), ("line_spin", LineSpinApp(), "wheel_base"),
+                              ("track", TrackApp(runs=1), "tread")):
         app.run()
         app.preview()                                       # the first preview of a path runs its twin once
         steps = iter(range(1, 100))

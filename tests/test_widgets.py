@@ -59,3 +59,17 @@ def test_track_app_previews_a_lap_of_the_twin():
 def test_live_figure_rejects_an_unknown_backend():
     with pytest.raises(ValueError, match="backend must be one of"):
         LiveFigure(backend="svg")
+
+
+def test_line_spin_app_previews_and_reports_the_papers_percent_error():
+    from odolab.course.widgets import LineSpinApp
+    app = LineSpinApp(errors={"wheel_base": -1.0}, backend="image")
+    app.test.value = "spin 360°"
+    app.run()
+    error = float(app.status.value.split("%Error ")[1].split(" %")[0])
+    assert -1.2 < error < -0.8                                # a 1 % short wheel base turns ~1 % too far
+    app.errors["wheel_base"].value = -2.0                     # the preview: the twin's heading runs ahead
+    _, ahead = app._preview.get_data()
+    assert app._preview.get_visible() and 6.0 < ahead[-1] < 8.5      # ≈ 2 % of 360°
+    app.test.value = "line 1 m"
+    assert not app._preview.get_visible() and len(app._true.get_data()[0]) == 0   # a new test: a clean figure

@@ -62,6 +62,7 @@ class LiveFigure:
             canvas.header_visible = False
             canvas.toolbar_visible = False
             self.widget = canvas
+            self._first_frame = False
         else:
             FigureCanvasAgg(self.figure)
             self.widget = w.Image(format="png")
@@ -82,8 +83,9 @@ class LiveFigure:
             artist.axes.draw_artist(artist) if getattr(artist, "axes", None) else self.figure.draw_artist(artist)
         if self.backend == "ipympl":
             canvas.blit(self.figure.bbox)         # the canvas widget sends the changed pixels
-            if canvas.syncing_data_url:           # no browser view yet: give it its first frame and
-                canvas._repr_mimebundle_()        # size, as ipympl does when a canvas is displayed alone
+            if not self._first_frame:             # before any browser view: its first frame and size,
+                canvas._repr_mimebundle_()        # as ipympl sets them when a canvas is displayed alone
+                self._first_frame = True          # (a view, once up, asks for fresh pixels itself)
         else:
             buffer = io.BytesIO()
             Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buffer, format="png", compress_level=1)
