@@ -9,7 +9,9 @@ from odolab.calibration import carlike as cal
 from odolab.drive import drive
 from odolab.experiments.track import (
     calibrate_all,
+    no_slip_lap,
     pose_errors,
+    segment_overruns,
     steering_calibration,
     track_protocol,
     track_runs,
@@ -193,3 +195,27 @@ def test_a_noiseless_gyro_integrates_the_true_heading():
     for lap in laps:
         heading = np.unwrap(lap.log.pose[:, 2])
         assert true_turn(lap, "gyro") == pytest.approx(heading[-1] - heading[0], abs=1e-9)
+
+
+@pytest.mark.parametrize(("tread", "right", "left", "offset_deg", "speed"),
+                         [(0.0, 0.0, 0.0, 0.0, 1.0), (3.5, 2.1, -2.1, 0.0, 1.0), (-2.0, 1.0, -1.0, 1.5, 2.0),
+                          (6.0, -4.0, 4.0, -3.0, 0.3)])
+def test_the_segment_by_segment_lap_follows_the_ideal_twin(tread, right, left, offset_deg, speed):
+    n = CarGeometry()
+    true = CarGeometry(n.wheelbase, n.tread * (1 + tread / 100), n.right_wheel_diameter * (1 + right / 100),
+                       n.left_wheel_diameter * (1 + left / 100))
+    steering = Steering(offset=np.radians(offset_deg))
+    (_, nominal_lap) = track_runs(n, runs=1, speed=speed, noise="none", model="kinematic")
+    overruns = segment_overruns(nominal_lap)
+    assert np.all((overruns >= 0) & (overruns < 0.05))                 # a cycle's travel, and the braking
+    for direction, twin in zip(("cw", "ccw"), track_runs(true, steering=steering, belief=Steering(), runs=1,
+                                                         speed=speed, noise="none", model="kinematic")):
+        path = no_slip_lap(true, steering=steering, belief=Steering(), direction=direction, overruns=overruns,
+                           step=0.002)
+        truth = twin.log.pose - twin.origin
+        nearest = np.min(np.hypot(*(truth[:, None, :2] - path[None, :, :2]).transpose(2, 0, 1)), axis=1)
+        assert nearest.max() < 0.01                                     # every twin pose within 10 mm
+        assert np.hypot(*(truth[-1, :2] - path[-1, :2])) < 0.01, direction
+        assert abs(truth[-1, 2] - path[-1, 2]) < 0.005
+    if tread == 0.0:                                                   # without overruns: the commanded lap
+        assert np.allclose(no_slip_lap(n)[-1], [0.0, 0.0, 2 * np.pi], atol=1e-9)

@@ -28,7 +28,7 @@ from odolab.course.live import LiveFigure
 from odolab.errors import DiffDriveErrors
 from odolab.experiments import drive_once
 from odolab.experiments.diffdrive import ideal_counts, ideal_path
-from odolab.experiments.track import steering_calibration, track_protocol, track_runs
+from odolab.experiments.track import no_slip_lap, segment_overruns, steering_calibration, track_protocol, track_runs
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.robots.carlike import Steering
 
@@ -306,8 +306,8 @@ class TrackApp(_App):
     drive panel: noise, speed, laps per direction; ``errors`` ({slider name: %}) sets the
     sliders before they are shown.  ``app.result`` holds the last
     :class:`~odolab.experiments.track.TrackResult`.  The preview is the ideal
-    twin's CCW lap (:func:`~odolab.experiments.track.track_runs` with
-    ``model="kinematic"``): the same computer and the same steering fit, no slip.
+    twin's CCW lap, segment by segment (:func:`~odolab.experiments.track.no_slip_lap`):
+    the same commands from the same steering fit, no slip.
     """
 
     METHODS = ("uncalibrated", "small_angle", "exact")
@@ -324,7 +324,7 @@ class TrackApp(_App):
                                    style=_STYLE, layout=_LAYOUT)
         self.runs = w.IntSlider(value=runs, min=1, max=30, description="laps each way", style=_STYLE,
                                 layout=_LAYOUT)
-        self._fits = {}
+        self._fits, self._overruns = {}, {}
         figure = LiveFigure(1, 3, figsize=(15.0, 4.4), backend=backend)
         (self._preview,) = figure.axes[2].plot([], [], **PREVIEW)
         self._start(figure, [self.offset, self.noise, self.speed, self.runs], errors)
@@ -358,12 +358,14 @@ class TrackApp(_App):
                               steering_fit=fit)
 
     def preview_path(self):
-        """The ideal twin's CCW lap (x, y arrays in the track frame, m) for the sliders' current values."""
-        fit = self._steering_fit()
-        steering = Steering(offset=np.radians(self.offset.value))
-        (_, run) = track_runs(self.true_geometry(), steering=steering, belief=fit.belief, runs=1,
-                              speed=self.speed.value, noise="none", seed=self.seed, model="kinematic")
-        path = run.log.pose - run.origin
+        """The ideal twin's CCW lap (x, y arrays in the track frame, m) for the sliders' current values:
+        :func:`~odolab.experiments.track.no_slip_lap`, with the overruns of one twin lap per speed."""
+        speed = self.speed.value
+        if speed not in self._overruns:                 # one twin lap per speed, then reused
+            (_, lap) = track_runs(CarGeometry(), runs=1, speed=speed, noise="none", model="kinematic")
+            self._overruns[speed] = segment_overruns(lap)
+        path = no_slip_lap(self.true_geometry(), steering=Steering(offset=np.radians(self.offset.value)),
+                           belief=self._steering_fit().belief, overruns=self._overruns[speed])
         return path[:, 0], path[:, 1]
 
     def draw_result(self):

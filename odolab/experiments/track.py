@@ -26,6 +26,7 @@ from odolab.calibration import carlike as cal
 from odolab.calibration.registry import TRACK
 from odolab.drive import DriveLog, drive
 from odolab.experiments.steering import DT, SPACING, SteeringFit, noise_setting, steering_calibration
+from odolab.kinematics import odometry
 from odolab.kinematics.geometry import CarGeometry
 from odolab.kinematics.odometry import in_start_frame, position_rms, wrap_angle
 from odolab.physics.world import World
@@ -82,6 +83,62 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     starts = sg.read(np.array([log.pose[0] for log in logs])) - origin
     ends = sg.read(np.array([log.pose[-1] for log in logs])) - origin
     return [TrackRun(d, log, s, e, o) for d, log, s, e, o in zip(directions, logs, starts, ends, origin)]
+
+
+def segment_overruns(run, straight=1.5, radius=0.75):
+    """How far (m, by its odometry) a lap went past the end of each segment of its program.
+
+    The computer ends a segment on the first 10 ms cycle its odometry has gone the segment's
+    length, and after the last one the car brakes to a stop (the program's settling pause,
+    its wheels steered straight): each segment is driven a little long, the last by the
+    braking too.  From one lap's log (a :class:`TrackRun`), for :func:`no_slip_lap`.
+    """
+    od = run.log.odometry
+    travelled = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(od[:, :2], axis=0).T))])
+    program = tracks.stadium(straight, radius, run.direction)[:-1]
+    overruns, start = [], 0
+    for seg in program[:-1]:
+        end = int(np.argmax(travelled - travelled[start] >= seg.amount))
+        overruns.append(travelled[end] - travelled[start] - seg.amount)
+        start = end
+    overruns.append(travelled[-1] - travelled[start] - program[-1].amount)
+    return np.array(overruns)
+
+
+def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None, straight=1.5, radius=0.75,
+                direction="ccw", overruns=None, step=0.02):
+    """The ideal twin's lap segment by segment: its true path (n, 3) from the start, in m and rad.
+
+    On the no-slip twin (:class:`~odolab.robots.ideal.IdealCar`) the steering is open loop, so
+    each segment of :func:`~odolab.tracks.stadium` is an arc of the true curvature the servo
+    gives, κ = tan δ_true(u) / L, u the command the computer derives from ``belief``; only the
+    arc's length depends on the wheels: the computer ends it when its odometry has gone the
+    segment's length (plus its ``overruns``, from :func:`segment_overruns`; the last one is
+    the braking, driven at the settling pause's curvature), and per true metre of an arc of
+    curvature κ the odometry goes f = [(1 + κT/2)·D_nR/D_R + (1 − κT/2)·D_nL/D_L] / 2 (T the
+    true tread, D_n the nominal diameters).  With the overruns of one twin lap of the same
+    speed it follows the twin's lap to about a centimetre, in a millisecond instead of a lap
+    of control cycles: a live preview.  ``step`` (m) spaces the points.
+    """
+    belief = steering if belief is None else belief
+    program = tracks.stadium(straight, radius, direction)
+    overruns = np.zeros(len(program) - 1) if overruns is None else np.asarray(overruns, dtype=float)
+    amounts = np.array([seg.amount for seg in program[:-1]] + [0.0])
+    amounts[:-2] += overruns[:-1]                                       # each segment's last cycle
+    amounts[-1] = overruns[-1]                                          # the braking after the lap
+    dx, dth = [], []
+    for seg, amount in zip(program, amounts):
+        u = belief.command(np.arctan(nominal.wheelbase * seg.curvature))     # the computer's command
+        kappa = np.tan(steering.angle(u)) / true.wheelbase                   # bicycle model: κ = tan δ / L
+        f = ((1 + kappa * true.tread / 2) * nominal.right_wheel_diameter / true.right_wheel_diameter
+             + (1 - kappa * true.tread / 2) * nominal.left_wheel_diameter / true.left_wheel_diameter) / 2
+        length = amount / f
+        n = max(1, int(np.ceil(length / step)))
+        dx.append(np.full(n, length / n))
+        dth.append(np.full(n, kappa * length / n))
+    dx, dth = np.concatenate(dx), np.concatenate(dth)
+    heading0 = np.pi if direction == "cw" else 0.0
+    return odometry.integrate(dx + dth / 2, dx - dth / 2, 1.0, "arc", start=(0.0, 0.0, heading0))  # unit base: δθ
 
 
 def _lap(direction):
