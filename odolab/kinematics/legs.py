@@ -25,6 +25,8 @@ Everything is vectorised: joint angles of shape (..., 4, 3) give paws of shape
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from odolab.kinematics.geometry import N_PARAMETERS, LegGeometry
@@ -130,7 +132,7 @@ def joint_angles(geometry, paws):
     The knee takes the branch with the lower leg swung forward of the upper leg's
     line (q3 ≥ atan(L3/L1)).  A paw out of reach raises ValueError.
     """
-    hx, hy, hz, l1, l3, l2, zero = (a[0] for a in _per_leg(geometry.to_vector()[None]))
+    hx, hy, hz, l1, l3, l2, zero = _leg_arrays(geometry)
     p = np.asarray(paws, dtype=float)
     x, y, z = p[..., 0] - hx, (p[..., 1] - hy) * _SIDE, p[..., 2] - hz
     reach2 = x * x + y * y + z * z
@@ -148,6 +150,12 @@ def joint_angles(geometry, paws):
     q1 = np.arctan2(z, x) - np.arctan2(zr, vx)
     q1 = (q1 + np.pi) % (2 * np.pi) - np.pi          # in [−π, π), in the readings' own precision
     return np.stack([q1, q2, q3], axis=-1) - np.asarray(geometry.zero)
+
+
+@lru_cache(maxsize=64)
+def _leg_arrays(geometry):
+    """:func:`_per_leg` of one geometry, kept (a walking engine asks for it every step)."""
+    return tuple(a[0] for a in _per_leg(geometry.to_vector()[None]))
 
 
 def support_pair(paws):

@@ -29,6 +29,8 @@ _ITERATIONS = 3
 """Jacobi sweeps per step."""
 _EPS = 1e-6
 """Finite-difference step of the legs' Jacobian (rad)."""
+_NUDGES = np.vstack([np.zeros(3), np.eye(3) * _EPS])
+"""The joints as they are, then each moved by :data:`_EPS` rad (:meth:`PawSolver._paws_and_jacobian`)."""
 
 
 class PawSolver:
@@ -96,8 +98,7 @@ class PawSolver:
             self._build()
         rec = self.world.bodies.read().copy()
         q_dot = np.clip(self._gain * (self.engine.step(dt) - self.q), -self._rate, self._rate)
-        paws = forward_kinematics(self._rows, self.q, self._twist)
-        jac = self._jacobian(paws)
+        paws, jac = self._paws_and_jacobian()
         u_cmd = np.einsum("rlij,rlj->rli", jac, q_dot)                  # body frame, m/s
         self.contact = self._contacts(paws)
         body = rec[self._body]
@@ -115,15 +116,12 @@ class PawSolver:
         """Move the joints by one step of their rates."""
         self.q = self.q + self.q_dot * dt
 
-    def _jacobian(self, paws):
-        """d(paw x, y)/d(joint angles) of every leg, (R, 4, 2, 3), by forward differences
-        from the paws (R, 4, 3) at the current angles."""
-        cols = []
-        for j in range(3):
-            step = np.zeros(3)
-            step[j] = _EPS
-            cols.append((forward_kinematics(self._rows, self.q + step, self._twist)[..., :2] - paws[..., :2]) / _EPS)
-        return np.stack(cols, axis=-1)
+    def _paws_and_jacobian(self):
+        """The paws (R, 4, 3) at the current angles and d(paw x, y)/d(joint angles) of every leg,
+        (R, 4, 2, 3), by forward differences: the four leg poses in one evaluation."""
+        poses = forward_kinematics(self._rows, self.q + _NUDGES[:, None, None, :], self._twist)   # (4, R, 4, 3)
+        paws = poses[0]
+        return paws, np.moveaxis((poses[1:, ..., :2] - paws[..., :2]) / _EPS, 0, -1)
 
     def _contacts(self, paws):
         """Paws on the floor: the support pair and any paw level with it."""
