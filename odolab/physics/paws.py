@@ -149,7 +149,7 @@ class PawSolver:
         for _ in range(_ITERATIONS):
             g = vel[:, None] + _cross(om, r) + u_world   # paw speed over the floor: v + ω×r + u_leg
             gx, gy = g[..., 0], g[..., 1]
-            dp = -np.stack([kyy * gx - kxy * gy, kxx * gy - kxy * gx], axis=-1) / det[..., None]  # −K⁻¹ g
+            dp = -_pair(kyy * gx - kxy * gy, kxx * gy - kxy * gx) / det[..., None]  # −K⁻¹ g
             new = friction_circle(impulse + dp, limit)
             vel, om = _push(vel, om, r, new - impulse, self._inv_mass, self._inv_moment)
             impulse = new
@@ -161,15 +161,22 @@ class PawSolver:
         return vel, om, yielded
 
 
+def _pair(x, y):
+    """2D vectors (..., 2) from their components: ``np.stack([x, y], axis=-1)``, in a third of its time."""
+    out = np.empty(np.broadcast_shapes(np.shape(x), np.shape(y)) + (2,))
+    out[..., 0], out[..., 1] = x, y
+    return out
+
+
 def _rotate(v, c, s):
     """Rotate 2D vectors (..., 2) by the angle whose cos and sin are c, s (broadcast)."""
-    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+    return _pair(c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1])
 
 
 def _cross(om, r):
     """ω × r for a rate ω (R,) and offsets r (R, ..., 2)."""
     om = om.reshape(om.shape + (1,) * (r.ndim - 2))
-    return np.stack([-om * r[..., 1], om * r[..., 0]], axis=-1)
+    return _pair(-om * r[..., 1], om * r[..., 0])
 
 
 def _push(vel, om, r, p, inv_mass, inv_moment):
