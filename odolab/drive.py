@@ -54,6 +54,7 @@ class _Programs:
         self.k = np.arange(len(programs))
         self.seg = np.zeros(len(programs), dtype=int)
         self.done = np.zeros(len(programs))
+        self._select()
         self.remaining = np.abs(self.amount[:, 0])
 
     def _run_out(self):
@@ -66,26 +67,33 @@ class _Programs:
             run_out[:, j] = np.where(goes_on, np.abs(self.amount[:, j + 1]) + run_out[:, j + 1], 0.0)
         return run_out
 
+    def _select(self):
+        """Each robot's current segment's entries, looked up once per segment change."""
+        k, seg = self.k, self.seg
+        self.now = (self.kind[k, seg], np.abs(self.amount[k, seg]), self.sign[k, seg], self.speed[k, seg],
+                    self.curvature[k, seg], self.run_out[k, seg])
+
     def running(self):
         return bool(np.any(self.seg < self.length))
 
     def advance(self, distance, turn):
         """Count this cycle's signed odometric progress; move on where a segment is done."""
-        k, seg = self.k, self.seg
-        kind = self.kind[k, seg]
+        kind, amount, sign = self.now[:3]
         self.done += np.where(kind == STRAIGHT, distance, np.where(kind == TURN, turn, CONTROL_PERIOD))
-        remaining = np.abs(self.amount[k, seg]) - self.sign[k, seg] * self.done
-        finished = (remaining <= 0.0) & (seg < self.length)
-        seg += finished
-        self.done[finished] = 0.0
-        self.remaining = np.where(finished, np.abs(self.amount[k, seg]), remaining)
+        remaining = amount - sign * self.done
+        finished = (remaining <= 0.0) & (self.seg < self.length)
+        if finished.any():
+            self.seg += finished
+            self.done[finished] = 0.0
+            self._select()
+            remaining = np.where(finished, self.now[1], remaining)
+        self.remaining = remaining
 
     def current(self):
         """kind, the odometric amount still to go before the robot must stand still (this
         segment's and the run-out after it), sign, top speed and curvature of every robot."""
-        k, seg = self.k, self.seg
-        return (self.kind[k, seg], self.remaining + self.run_out[k, seg], self.sign[k, seg], self.speed[k, seg],
-                self.curvature[k, seg])
+        kind, _, sign, speed, curvature, run_out = self.now
+        return kind, self.remaining + run_out, sign, speed, curvature
 
 
 def drive(robots, programs, *, increments_per_rev, progress=False, **computer_options):

@@ -66,14 +66,19 @@ def step(pose, delta_right, delta_left, wheel_base, method="midpoint"):
     ``pose`` is an array (..., 3) in m and rad; the displacements (m) broadcast
     against ``pose[..., 0]``, so many robots are updated at once.
     """
+    return advance(pose, *increments(delta_right, delta_left, wheel_base), method)
+
+
+def advance(pose, dx, dtheta, method="midpoint"):
+    """:func:`step` from the cycle's increments δx (m) and δθ (rad) of Eqs. (5)–(6) instead of
+    the wheels' displacements (a computer that also needs the increments computes them once)."""
     _check_method(method)
     pose = np.asarray(pose, dtype=float)
-    dx, dth = increments(delta_right, delta_left, wheel_base)
-    dist, offset = _travel(dx, dth, method)
+    dist, offset = _travel(dx, dtheta, method)
     heading = pose[..., 2] + offset
     return np.stack([pose[..., 0] + dist * np.cos(heading),
                      pose[..., 1] + dist * np.sin(heading),
-                     pose[..., 2] + dth], axis=-1)
+                     pose[..., 2] + dtheta], axis=-1)
 
 
 def integrate(delta_right, delta_left, wheel_base, method="midpoint", start=(0.0, 0.0, 0.0)):

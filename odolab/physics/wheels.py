@@ -259,7 +259,8 @@ class _Rows:
         self.omega = traction.omega + traction.torque * dt * self.inv_spin    # ω + τ·dt / I_w
         self.rim = np.zeros((len(c.body), 2))                  # target (rolling, sideways) speed
         # warm start: begin from last step's impulses, within this step's limits
-        self.p_motor = np.clip(traction._warm_motor, -self.motor_limit, self.motor_limit)    # |P_m| ≤ τ_max·dt
+        lim = self.motor_limit                                  # |P_m| ≤ τ_max·dt (np.clip, faster)
+        self.p_motor = np.minimum(np.maximum(traction._warm_motor, -lim), lim)
         self.p = friction_circle(traction._warm_contact, self.limit)          # |P| ≤ μ·N·dt
 
     def warm_start(self, u):
@@ -287,7 +288,7 @@ class _Rows:
         held = friction_circle(self.p - (speed - self.rim) * self.inv_k_held, self.limit)  # P − (Ju − rim)/K
         # P_m + I_w (ω_ref − ω) + r_w ΔP_l: the motor impulse that holds the wheel at ω_ref
         pm = self.p_motor + self.spin * (self.omega_ref - self.omega) + self.radius * (held[:, 0] - self.p[:, 0])
-        pm_clamped = np.clip(pm, -self.motor_limit, self.motor_limit)
+        pm_clamped = np.minimum(np.maximum(pm, -self.motor_limit), self.motor_limit)   # np.clip, faster
         self.rim[:, 0] = self.radius * (self.omega + (pm_clamped - self.p_motor) * self.inv_spin)
         free = friction_circle(self.p - (speed - self.rim) * self.inv_k_free, self.limit)
         p = np.where((pm_clamped != pm)[:, None], free, held)

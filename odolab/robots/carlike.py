@@ -140,7 +140,7 @@ class CarComputer(Computer):
         self.throttle = np.minimum(target, np.maximum(self.throttle, 0.0) + self.ramp)   # the ESC's soft start
         wheels = self.solver.omega[self.wheels]
         voltage = self.throttle - (wheels[:, 0] + wheels[:, 1]) / (2 * self.free)
-        torque = self.stall * np.clip(voltage, -1.0, 1.0)                # τ = τ_stall (u − ω/ω_free)
+        torque = self.stall * np.minimum(np.maximum(voltage, -1.0), 1.0)   # τ = τ_stall (u − ω/ω_free)
         self.solver.torque[self.wheels] = (torque / 2)[:, None]
 
     def sample(self):

@@ -73,8 +73,9 @@ class Computer:
         counts = self.counts()
         delta = (counts - self.last) * self.sf                                 # wheel travel (m)
         self.last = counts
-        self.pose = odometry.step(self.pose, delta[:, 0], delta[:, 1], self.base, self.method)
-        return odometry.increments(delta[:, 0], delta[:, 1], self.base)       # Eqs. (5)–(6)
+        dx, dth = odometry.increments(delta[:, 0], delta[:, 1], self.base)    # Eqs. (5)–(6)
+        self.pose = odometry.advance(self.pose, dx, dth, self.method)
+        return dx, dth
 
     def command(self, kind, remaining, sign, top, curvature):
         """Set the actuators for the current segments (arrays (K,)).
@@ -99,4 +100,4 @@ class Computer:
         mass (where the robot's logs put it), from the chassis states ``rec`` if given."""
         rec = self.body_states() if rec is None else rec
         ang = rec[:, 0]
-        return np.stack([rec[:, 1] + offset * np.cos(ang), rec[:, 2] + offset * np.sin(ang), ang], axis=1)
+        return np.array([rec[:, 1] + offset * np.cos(ang), rec[:, 2] + offset * np.sin(ang), ang]).T
