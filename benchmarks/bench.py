@@ -101,11 +101,16 @@ def _widget_interaction():
 
 def _live_apps():
     """Per app, seconds of one slider step's preview (the ideal twin's path blitted into the live
-    figure) and of one physics run redrawn in place: the code path the sliders and Run take."""
-    from odolab.course.widgets import DriveApp, LineSpinApp, TrackApp
+    figure) and of the physics run that follows when the slider is released, redrawn in place:
+    the code path the sliders and Run take."""
+    from odolab.course.mystery import MysteryRobot
+    from odolab.course.runner import ExperimentRunner, LapRunner
+    from odolab.course.widgets import DriveApp, LineSpinApp, TrackApp, WalkApp
     preview, run = {}, {}
     for name, app, slider in (("drive", DriveApp(), "wheel_base"), ("line_spin", LineSpinApp(), "wheel_base"),
-                              ("track", TrackApp(runs=1), "tread")):
+                              ("track", TrackApp(runs=1), "tread"), ("walk", WalkApp(), "lower"),
+                              ("capstone", ExperimentRunner(MysteryRobot(0)), "right_wheel_diameter"),
+                              ("capstone_car", LapRunner(MysteryRobot(0, "carlike")), "E_b")):
         app.run()
         app.preview()                                       # the first preview of a path runs its twin once
         steps = iter(range(1, 100))
@@ -113,7 +118,11 @@ def _live_apps():
         def move(app=app, slider=slider, steps=steps):
             app.errors[slider].value = 0.1 * next(steps)         # the observer previews, as a drag does
         preview[name] = _best(move)
-        run[name] = _best(app.run)
+        seconds = []
+        for _ in range(REPEAT):                             # a step, then the run its release starts
+            move()
+            seconds.append(_timed(app.run)[1])
+        run[name] = min(seconds)
     return preview, run
 
 

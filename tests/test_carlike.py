@@ -219,3 +219,13 @@ def test_the_segment_by_segment_lap_follows_the_ideal_twin(tread, right, left, o
         assert abs(truth[-1, 2] - path[-1, 2]) < 0.005
     if tread == 0.0:                                                   # without overruns: the commanded lap
         assert np.allclose(no_slip_lap(n)[-1], [0.0, 0.0, 2 * np.pi], atol=1e-9)
+
+
+def test_laps_and_fresh_laps_can_share_one_world():
+    result = track_protocol(runs=2, one_world=True)
+    laps, fresh = result.runs, result.fresh
+    assert [r.direction for r in laps] == [r.direction for r in fresh] == ["cw", "cw", "ccw", "ccw"]
+    assert len({r.origin[1] for r in laps + fresh}) == 8                # eight cars, eight slots
+    assert abs(result.calibrations["exact"].E_b - result.truth["E_b"]) < 3e-3
+    with pytest.raises(ValueError, match="runs"):
+        track_protocol(runs=251, one_world=True)

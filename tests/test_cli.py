@@ -116,7 +116,7 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
         assert figures["over_bare_pymunk"][robot] == pytest.approx(bare / rate)
     assert figures["track_protocol_s"] > figures["track_laps_s"] > 0
     assert figures["quadruped_s"] > 0 and figures["widget_interaction_s"] > 0
-    for app in ("drive", "line_spin", "track"):       # a preview is a step of the twin, not a physics run
+    for app in ("drive", "line_spin", "track", "walk", "capstone", "capstone_car"):   # a preview: the twin, no physics
         assert 0 < figures["widget_preview_s"][app] < figures["widget_run_s"][app]
     for robot in ("diffdrive", "carlike"):
         assert figures["over_kinematic"][robot] > 0

@@ -125,3 +125,48 @@ def test_the_worked_solution_passes(kind, seed, name):
     exec(_worked_solution(kind), namespace)
     verdict = grade(namespace[name], **namespace["worked_estimates" if kind == "diffdrive" else "worked_car_estimates"])
     assert verdict.ok, verdict.message
+
+
+def test_the_runner_draws_what_the_hypothesis_predicts_beside_what_was_measured():
+    from odolab.course.runner import EXPERIMENTS, ExperimentRunner
+    robot = MysteryRobot(2026)
+    app = ExperimentRunner(robot, backend="image")
+    for experiment in EXPERIMENTS:
+        app.experiment.value = experiment
+        app.run()
+    assert robot.experiments == 3 and len(app.log) == 3
+    truth, nominal = mystery._truth(2026, "diffdrive"), robot.nominal
+    for name in ("right_wheel_diameter", "left_wheel_diameter", "wheel_base"):   # the truth as the hypothesis
+        app.errors[name].value = round((getattr(truth, name) / getattr(nominal, name) - 1) * 100, 2)
+    assert robot.experiments == 3                              # sliders never run an experiment
+    predicted = {k: a.get_offsets() for k, a in app._predicted.items()}
+    measured = {k: a.get_offsets() for k, a in app._points.items()}
+    for i, direction in enumerate(("square cw", "square ccw")):   # within the runs' scatter (mm)
+        assert np.hypot(*(predicted["square"][i] - measured[direction].mean(0))) < 25
+    assert abs(predicted["spin"][0, 1] - measured["spin"][:, 1].mean()) < 0.1     # %
+    assert abs(predicted["line"][0, 1] - measured["line"][:, 1].mean()) < 0.2
+    app.errors["wheel_base"].value = 0.0                      # a wrong hypothesis misses the spins
+    assert abs(app._predicted["spin"].get_offsets()[0, 1] - measured["spin"][:, 1].mean()) > 2.0
+    with pytest.raises(ValueError, match="differential-drive MysteryRobot"):
+        ExperimentRunner(MysteryRobot(1, "carlike"))
+
+
+def test_the_car_bench_predicts_the_laps_orientation_errors_from_a_hypothesis():
+    from odolab.course.runner import LapRunner
+    car = MysteryRobot(2026, "carlike")
+    app = LapRunner(car, backend="image")
+    app.preview()                                             # nothing measured: nothing predicted
+    assert len(app._predicted.get_offsets()) == 0
+    app.laps.value = 5
+    app.run()
+    truth = _answers(2026, "carlike")
+    app.errors["E_b"].value = round((truth["E_b"] - 1) * 100, 2)
+    app.errors["E_d"].value = round((truth["E_d"] - 1) * 100, 2)
+    assert car.experiments == 2                               # the servo's calibration and the laps, once
+    predicted = app._predicted.get_offsets()[:, 1]
+    measured = [app._points[d].get_offsets()[:, 1] for d in ("cw", "ccw")]
+    for p, m in zip(predicted, measured):          # the twin neither slips nor scatters: within a degree or so
+        assert abs(p - m.mean()) < 1.2 and abs(p) > 2.0
+    app.errors["E_b"].value = 0.0            # no tread error: what is left, the wheels' ratio, is the same both ways
+    shifted = app._predicted.get_offsets()[:, 1]
+    assert abs(shifted[0] - shifted[1]) < 0.01 and abs(predicted[0] - predicted[1]) > 5.0

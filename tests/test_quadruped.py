@@ -365,3 +365,29 @@ def test_a_knee_twist_is_a_term_the_triangle_model_cannot_fit():
     assert misfit(qx.WalkSetup().knee_twist) > 5e-4              # m: more than half a millimetre per paw
     with pytest.raises(ValueError, match="knee_twist must be in"):
         qx.WalkSetup(knee_twist=1.0)
+
+
+# -- the ideal twin and the footprints -------------------------------------------------------
+
+def test_the_ideal_twin_walks_the_engines_targets_with_any_legs():
+    instructions = qx.paper_sequence(((200, 0, 30), 1500))
+    angles = qx.ideal_angles(instructions)
+    legs = NOMINAL_LEGS.perturbed(lower=0.08)
+    setup = qx.WalkSetup(legs=legs, wear=(1.0, 1.0), patches=0, roughness=0.0, backlash=0.0, knee_twist=0.0,
+                         joint_noise=0.0, joint_resolution=1e-9)
+    (log,) = qx.walk([("twin", instructions)], setup)
+    assert angles.shape == log.angles.shape                          # sampled as the joint sensors are
+    twin, physics = mbo.displacement(legs, angles), log.true
+    assert np.hypot(*(twin[:2] - physics[:2])) < 0.08 * np.hypot(*physics[:2])   # servo lag and slip only
+    assert abs(twin[2] - physics[2]) < 0.1 * abs(physics[2])
+    longer = mbo.displacement(NOMINAL_LEGS.perturbed(lower=0.16), angles)
+    assert np.hypot(*longer[:2]) > np.hypot(*twin[:2]) * 1.02            # the same angles, longer strides
+
+
+def test_footprints_alternate_between_the_diagonal_pairs_beside_the_path():
+    (log,) = qx.walk([("forward", qx.paper_sequence(((200, 0, 0), 2000)))])
+    points, pair = qx.footprints(log)
+    assert len(points) >= 8 and set(pair) == {0, 1}
+    assert np.all(pair[0::2] == pair[1::2]) and np.all(pair[2::2] != pair[:-2:2])   # two paws, then the others
+    assert np.all(np.abs(np.abs(points[:, 1]) - 0.08) < 0.02)         # beside the trunk, not under it
+    assert np.all(np.diff(points[0::2, 0][pair[0::2] == 0]) > 0)      # moving forward

@@ -71,5 +71,78 @@ def test_line_spin_app_previews_and_reports_the_papers_percent_error():
     app.errors["wheel_base"].value = -2.0                     # the preview: the twin's heading runs ahead
     _, ahead = app._preview.get_data()
     assert app._preview.get_visible() and 6.0 < ahead[-1] < 8.5      # ≈ 2 % of 360°
-    app.test.value = "line 1 m"
-    assert not app._preview.get_visible() and len(app._true.get_data()[0]) == 0   # a new test: a clean figure
+    app.test.value = "line 1 m"                               # a new test: no physical run yet, its preview
+    x, _ = app._preview.get_data()
+    assert len(app._true.get_data()[0]) == 0 and app._preview.get_visible() and 0.99 < x[-1] < 1.01
+
+
+def test_a_run_redraws_the_figure_only_when_its_data_leave_the_view(monkeypatch):
+    live = LiveFigure(backend="image")
+    ax = live.axes[0]
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    (line,) = ax.plot([], [], animated=True, label="data")
+    live.draw()
+    draws = []
+    monkeypatch.setattr(live, "draw", lambda: draws.append(ax.get_xlim()))
+    line.set_data([0.1, 0.8], [0.2, 0.5])                     # inside, and filling the view: a blit
+    live.update()
+    assert draws == []
+    line.set_data([0.0, 3.0], [0.0, 0.5])                     # out of the view: new limits, a full draw
+    live.update()
+    assert len(draws) == 1 and draws[0][1] >= 3.0
+    line.set_data([0.0, 0.1], [0.0, 0.05])                    # a tenth of the view: a closer one
+    live.update()
+    assert len(draws) == 2 and draws[1][1] < 1.0
+
+
+def test_walk_app_previews_its_twin_and_says_what_it_cannot_walk():
+    from odolab.calibration import mbo
+    from odolab.course.widgets import WalkApp
+    from odolab.experiments import quadruped as qx
+    app = WalkApp(backend="image")
+    log = app.run()
+    assert "MBO with the nominal legs is off by" in app.status.value
+    assert len(app._paws[0].get_offsets()) and len(app._paws[1].get_offsets())      # both pairs' footprints
+    app.errors["lower"].value = 4.0                           # the preview: the twin with the new legs
+    x, y = app._preview.get_data()
+    expected = mbo.path(app.true_legs(), qx.ideal_angles(app.instructions()))
+    assert app._preview.get_visible() and np.allclose(np.c_[x, y], expected[:, :2])
+    assert app.result is log                                  # no physics yet
+    app.command["theta"].value = 90.0                         # a drive-panel change previews too
+    assert app._preview.get_data()[1][-1] > 0.01
+
+
+def test_an_app_says_in_its_status_line_what_went_wrong_in_a_callback(monkeypatch):
+    app = DriveApp(backend="image")
+
+    def refuse():
+        raise ValueError("speed must be in (0, 2] m/s, got 3.0")
+    monkeypatch.setattr(app, "simulate", refuse)
+    app.button.click()                                        # the button's callback: no traceback
+    assert app.status.value.startswith("⚠ speed must be") and not app.button.disabled
+    with pytest.raises(ValueError, match="speed must be"):    # from a cell it raises
+        app.run()
+
+
+def test_an_ipympl_app_leaves_the_notebooks_backend_alone():
+    """Importing ipympl makes it matplotlib's backend; a live app must not turn the notebook's later
+    static figures into widgets (a fresh interpreter: ipympl's import runs once per process)."""
+    import subprocess
+    import sys
+    code = ("import matplotlib; matplotlib.use('agg'); import matplotlib.pyplot as plt\n"
+            "from odolab.course.live import LiveFigure\n"
+            "LiveFigure(backend='ipympl').draw()\n"
+            "print(matplotlib.get_backend(), type(plt.figure().canvas).__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["agg", "FigureCanvasAgg"]
+
+
+def test_a_sliders_rounding_echo_neither_previews_nor_runs():
+    app = DriveApp(backend="image", errors={"right_wheel_diameter": 0.4})
+    app.run()
+    app.mu.value = 0.8000000000000002                                     # what a view sends back
+    app.errors["right_wheel_diameter"].value = 0.4000000000000001
+    assert not app._preview.get_visible() and app.run_count == 1
+    app.errors["right_wheel_diameter"].value = 0.45                       # a real step previews
+    assert app._preview.get_visible()

@@ -56,7 +56,7 @@ class LiveFigure:
         self.figure = Figure(figsize=figsize, dpi=dpi, layout="constrained")
         self.axes = list(self.figure.subplots(nrows, ncols, squeeze=False).ravel())
         if self.backend == "ipympl":
-            from ipympl.backend_nbagg import Canvas, FigureManager
+            Canvas, FigureManager = _ipympl()
             canvas = Canvas(self.figure)
             FigureManager(canvas, 0)
             canvas.header_visible = False
@@ -75,6 +75,17 @@ class LiveFigure:
         self._background = canvas.copy_from_bbox(self.figure.bbox)
         self.blit()
 
+    def update(self):
+        """Show the data artists' new values: a :meth:`blit` while every axis still frames its
+        data, else new limits for the axes that do not and a full :meth:`draw`."""
+        reframe = [ax for ax in self.axes if not _frames(ax)]
+        for ax in reframe:
+            ax.relim(visible_only=True)
+            for points in _collection_points(ax):
+                ax.update_datalim(points)
+            ax.autoscale()                        # the data's limits, even where limits were set by hand
+        self.draw() if reframe else self.blit()
+
     def blit(self):
         """Paint the animated artists over the kept background and show the result (fast)."""
         canvas = self.figure.canvas
@@ -90,3 +101,32 @@ class LiveFigure:
             buffer = io.BytesIO()
             Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buffer, format="png", compress_level=1)
             self.widget.value = buffer.getvalue()
+
+
+def _ipympl():
+    """ipympl's canvas and figure manager, imported without switching the notebook's backend
+    (importing ``ipympl`` makes itself matplotlib's backend; the notebook's figures must stay as they are)."""
+    import matplotlib
+    before = dict.__getitem__(matplotlib.rcParams, "backend")     # unresolved: pyplot may not have chosen yet
+    from ipympl.backend_nbagg import Canvas, FigureManager
+    if dict.__getitem__(matplotlib.rcParams, "backend") != before:
+        matplotlib.use(before)
+    return Canvas, FigureManager
+
+
+def _collection_points(ax):
+    """The points (n, 2) of each visible collection of ``ax`` (``relim`` does not see collections)."""
+    return [c.get_offsets() for c in ax.collections if c.get_visible() and len(c.get_offsets())]
+
+
+def _frames(ax, fill=0.4):
+    """Whether the view of ``ax`` still holds all its visible data, and fills at least ``fill``
+    of it in one direction or the other (so a result that shrank gets a closer view)."""
+    artists = [line.get_xydata() for line in ax.lines if line.get_visible() and line.get_label()[0] != "_"]
+    points = [p for p in artists + _collection_points(ax) if len(p)]
+    if not points:
+        return True
+    lo, hi = (f(np.concatenate([np.asarray(p, dtype=float) for p in points]), axis=0) for f in (np.min, np.max))
+    (x0, y0), (x1, y1) = ax.viewLim.get_points()
+    inside = x0 <= lo[0] and hi[0] <= x1 and y0 <= lo[1] and hi[1] <= y1
+    return inside and max((hi[0] - lo[0]) / (x1 - x0), (hi[1] - lo[1]) / (y1 - y0)) >= fill

@@ -75,6 +75,7 @@ class MysteryRobot:
         self.experiments = 0
         """How many experiments this robot has run (each one's seed follows from it)."""
         self.nominal = DiffDriveGeometry() if kind == "diffdrive" else CarGeometry()
+        self._steering = None                     # the car's servo calibration, once it is done
 
     def __repr__(self):
         return f"MysteryRobot(seed={self.seed}, kind={self.kind!r})"
@@ -108,11 +109,13 @@ class MysteryRobot:
 
     def track(self, runs=10, straight=1.5, radius=0.75, progress=False):
         """Laps of the stadium track each way (car): :class:`~odolab.experiments.track.TrackRun`\\ s
-        with their Stargazer readings, after the steering servo's calibration."""
+        with their Stargazer readings, after the steering servo's calibration (the first call
+        calibrates it, an experiment of its own; later laps use that calibration, as a lab does)."""
         self._need("carlike")
         true = _truth(self.seed, self.kind)
-        fit = steering_calibration(Steering(), self.nominal, true, seed=self._fresh_seed())
-        return track_runs(true, self.nominal, belief=fit.belief, straight=straight, radius=radius,
+        if self._steering is None:
+            self._steering = steering_calibration(Steering(), self.nominal, true, seed=self._fresh_seed()).belief
+        return track_runs(true, self.nominal, belief=self._steering, straight=straight, radius=radius,
                           runs=runs, seed=self._fresh_seed(), progress=progress)
 
 

@@ -22,15 +22,17 @@ import ipywidgets as w
 import numpy as np
 
 from odolab import tracks
-from odolab.calibration import twincat
+from odolab.calibration import mbo, twincat
 from odolab.course import plots, tables
 from odolab.course.live import LiveFigure
 from odolab.errors import DiffDriveErrors
 from odolab.experiments import drive_once
+from odolab.experiments import quadruped as qx
 from odolab.experiments.diffdrive import ideal_counts, ideal_path
 from odolab.experiments.track import no_slip_lap, segment_overruns, steering_calibration, track_protocol, track_runs
-from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
+from odolab.kinematics.geometry import NOMINAL_LEGS, CarGeometry, DiffDriveGeometry
 from odolab.robots.carlike import Steering
+from odolab.robots.gait import check_command
 
 _STYLE = {"description_width": "11em"}
 _LAYOUT = w.Layout(width="30em")
@@ -64,6 +66,13 @@ def _running_loop():
         return None
 
 
+def _float_echo(change):
+    """Whether a value change is only rounding: a slider's view snaps a float to its step in
+    floating point (0.8 → 0.8000000000000002) and sends it back when it first shows."""
+    old, new = change["old"], change["new"]
+    return isinstance(old, float) and isinstance(new, float) and abs(new - old) <= 1e-9 * max(1.0, abs(old))
+
+
 def run_button(description="Run"):
     """The run button of every app."""
     return w.Button(description=description, button_style="primary", icon="play")
@@ -71,8 +80,9 @@ def run_button(description="Run"):
 
 class _App:
     """What every app shares: a live figure, a preview on every slider move, a physics run on
-    Run or when the sliders rest, a status line.  Subclasses give ``settings()``,
-    ``simulate()``, ``draw_result()`` and ``preview_path()``."""
+    Run or when the sliders rest, a status line ("run n · what it found").  Subclasses give
+    ``settings()``, ``simulate()``, ``draw_result()`` (which returns the status's summary) and
+    ``preview_path()``."""
 
     def _start(self, figure, controls, errors=None):
         for name, value in (errors or {}).items():     # before any view exists: nothing to race with
@@ -83,12 +93,12 @@ class _App:
         self.button = run_button()
         self.status = w.HTML()
         self.table = w.HTML()                     # an app's table, as preformatted text
-        self.result, self._ran = None, None
+        self.result, self._ran, self.run_count = None, None, 0
         self._timer = self._trailing = None
         self._last_preview = -np.inf
-        self.button.on_click(lambda _: self.run())
-        for slider in self.errors.values():
-            slider.observe(self._moved, names="value")
+        self.button.on_click(lambda _: self._safely(self.run))
+        for control in (*self.errors.values(), *controls):      # any change previews, then settles
+            control.observe(self._moved, names="value")
         self.widget = w.VBox([w.HTML("<b>Errors</b>"), *self.errors.values(), w.HTML("<b>Drive</b>"),
                               *controls, self.button, self.status, figure.widget, self.table])
 
@@ -103,9 +113,10 @@ class _App:
         try:
             self._ran = self.settings()
             self.result = self.simulate()
-            self.draw_result()
-            self._preview.set_visible(False)
-            self.figure.draw()
+            self.run_count += 1
+            self.status.value = f"run {self.run_count} · {self.draw_result()}"   # the number tells a new run
+            self._hide_preview()
+            self.figure.update()
         finally:
             self.button.disabled = False
         return self.result
@@ -118,10 +129,16 @@ class _App:
         self.figure.blit()
         return x, y
 
-    def _moved(self, _change):
+    def _hide_preview(self):
+        """The physics has landed (or a setting was refused): the preview goes."""
+        self._preview.set_visible(False)
+
+    def _moved(self, change):
+        if _float_echo(change):                   # a browser's slider snapping the value to its step
+            return
         loop = _running_loop()
         if loop is None:                          # a script or a test: preview at once, run() is explicit
-            self.preview()
+            self._safely(self.preview)
             return
         if loop.time() - self._last_preview >= PREVIEW_GAP_S:
             self._preview_now()
@@ -133,13 +150,23 @@ class _App:
 
     def _preview_now(self):
         self._trailing = None
-        self.preview()
+        self._safely(self.preview)
         self._last_preview = _running_loop().time()
 
     def _settled(self):
         self._timer = None
         if self.settings() != self._ran:          # a notebook's own run() may have done it already
-            self.run()
+            self._safely(self.run)
+
+    def _safely(self, action):
+        """``action()`` for a slider or the button: settings the robot cannot do are said in the
+        status line (a call from a cell raises them as it should)."""
+        try:
+            return action()
+        except ValueError as error:
+            self._hide_preview()
+            self.status.value = f"⚠ {html.escape(str(error))}"
+            return None
 
     def _ipython_display_(self):
         from IPython.display import display
@@ -150,8 +177,9 @@ class DriveApp(_App):
     """Drive the differential-drive robot along a test path and watch both paths.
 
     The panel injects wheel-diameter and wheel-base errors; the drive panel
-    chooses the path (1 m square, 1 m line, one turn on the spot), the speed
-    and the floor's μ; ``errors`` ({slider name: %}) sets the sliders before they are shown.
+    chooses the path (a circle of 0.4 m radius, the first because it drives in a quarter of a
+    second of computing; a 1 m square; a 2 m line; one turn on the spot), the speed and the
+    floor's μ; ``errors`` ({slider name: %}) sets the sliders before they are shown.
     ``app.result`` holds the last :class:`~odolab.tracks.DriveLog`.
     The preview is exact for the ideal twin: its encoders log the same counts
     whatever its true geometry (:func:`~odolab.experiments.diffdrive.ideal_counts`),
@@ -159,6 +187,7 @@ class DriveApp(_App):
     """
 
     PATHS = {
+        "circle r 0.4 m (ccw)": lambda v: tracks.circle(0.4, v),
         "square 1 m (ccw)": lambda v: tracks.square(1.0, "ccw", v, 4 * v),
         "line 2 m": lambda v: tracks.line(2.0, v),
         "spin 360°": lambda v: tracks.spin(2 * np.pi, 4 * v),
@@ -169,15 +198,16 @@ class DriveApp(_App):
         self.errors = error_panel_diffdrive()
         self.path = w.Dropdown(options=list(self.PATHS), description="path", style=_STYLE,
                                layout=_LAYOUT)
-        self.speed = w.FloatSlider(value=0.2, min=0.05, max=1.5, step=0.05, description="speed (m/s)",
+        self.speed = w.FloatSlider(value=0.5, min=0.05, max=1.5, step=0.05, description="speed (m/s)",
                                    style=_STYLE, layout=_LAYOUT)
         self.mu = w.FloatSlider(value=0.8, min=0.05, max=1.0, step=0.05, description="floor μ",
                                 style=_STYLE, layout=_LAYOUT)
         self._counts = {}
         figure = LiveFigure(figsize=(6.0, 4.5), backend=backend)
         ax = figure.axes[0]
-        (self._true,) = ax.plot([], [], color=plots.COLORS["true"], lw=2, label="true path (pen)")
-        (self._odometry,) = ax.plot([], [], color=plots.COLORS["odometry"], lw=1.5, ls="--", label="odometry")
+        (self._true,) = ax.plot([], [], color=plots.COLORS["true"], lw=2, label="true path (pen)", animated=True)
+        (self._odometry,) = ax.plot([], [], color=plots.COLORS["odometry"], lw=1.5, ls="--", label="odometry",
+                                    animated=True)
         (self._preview,) = ax.plot([], [], **PREVIEW)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
@@ -212,12 +242,10 @@ class DriveApp(_App):
         log = self.result
         true = log.pose - log.pose[0]
         end_error = np.hypot(*(true[-1, :2] - log.odometry[-1, :2]))
-        self.status.value = f"final position error: {end_error * 1000:.1f} mm"
+        summary = f"final position error: {end_error * 1000:.1f} mm"
         self._true.set_data(true[:, 0], true[:, 1])
         self._odometry.set_data(log.odometry[:, 0], log.odometry[:, 1])
-        ax = self.figure.axes[0]
-        ax.relim()
-        ax.autoscale_view()
+        return summary
 
 
 class LineSpinApp(_App):
@@ -236,12 +264,12 @@ class LineSpinApp(_App):
         self.seed = seed
         self.errors = error_panel_diffdrive()
         self.test = w.Dropdown(options=list(self.TESTS), description="test", style=_STYLE, layout=_LAYOUT)
-        self.speed = w.FloatSlider(value=0.1, min=0.025, max=0.5, step=0.025, description="speed (m/s)",
+        self.speed = w.FloatSlider(value=0.2, min=0.025, max=0.5, step=0.025, description="speed (m/s)",
                                    style=_STYLE, layout=_LAYOUT)
         self._counts = {}
         figure = LiveFigure(figsize=(6.0, 4.0), backend=backend)
         ax = figure.axes[0]
-        (self._true,) = ax.plot([], [], color=plots.COLORS["true"], lw=2, label="physical robot")
+        (self._true,) = ax.plot([], [], color=plots.COLORS["true"], lw=2, label="physical robot", animated=True)
         (self._preview,) = ax.plot([], [], **PREVIEW)
         ax.axhline(0, color="0.6", lw=0.8)
         ax.legend(loc="best", fontsize="small")
@@ -292,11 +320,8 @@ class LineSpinApp(_App):
         else:
             odometry, measured, unit, scale = log.odometry[-1, 2], true[-1, 2], "°", np.degrees(1.0)
         error = float(twincat.percent_error(odometry, measured)) * 100
-        self.status.value = (f"odometry {odometry * scale:.1f} {unit}, true {measured * scale:.1f} {unit}: "
-                             f"%Error {error:+.2f} %")
-        ax = self.figure.axes[0]
-        ax.relim()
-        ax.autoscale_view()
+        return (f"odometry {odometry * scale:.1f} {unit}, true {measured * scale:.1f} {unit}: "
+                f"%Error {error:+.2f} %")
 
 
 class TrackApp(_App):
@@ -324,7 +349,7 @@ class TrackApp(_App):
                                    style=_STYLE, layout=_LAYOUT)
         self.runs = w.IntSlider(value=runs, min=1, max=30, description="laps each way", style=_STYLE,
                                 layout=_LAYOUT)
-        self._fits, self._overruns = {}, {}
+        self._fits, self._overruns, self._data = {}, {}, None
         figure = LiveFigure(1, 3, figsize=(15.0, 4.4), backend=backend)
         (self._preview,) = figure.axes[2].plot([], [], **PREVIEW)
         self._start(figure, [self.offset, self.noise, self.speed, self.runs], errors)
@@ -355,7 +380,7 @@ class TrackApp(_App):
         fit = self._steering_fit()
         return track_protocol(true=self.true_geometry(), runs=self.runs.value, speed=self.speed.value,
                               noise=self.noise.value, seed=self.seed, steering_offset=np.radians(self.offset.value),
-                              steering_fit=fit)
+                              steering_fit=fit, one_world=True)
 
     def preview_path(self):
         """The ideal twin's CCW lap (x, y arrays in the track frame, m) for the sliders' current values:
@@ -369,15 +394,143 @@ class TrackApp(_App):
         return path[:, 0], path[:, 1]
 
     def draw_result(self):
-        """The methods' table, the final-position clouds and one lap's paths, in the same figure."""
+        """The methods' table, the final-position clouds and one lap's paths, updated in place."""
         exact = self.result.errors["exact"]
-        self.status.value = (f"position RMSE after exact calibration: {exact.position_rmse * 1000:.0f} mm "
-                             f"({self.result.elapsed_s:.1f} s)")
+        summary = (f"position RMSE after exact calibration: {exact.position_rmse * 1000:.0f} mm "
+                   f"({self.result.elapsed_s:.1f} s)")
         self.table.value = f"<pre>{html.escape(tables.format_track(self.result))}</pre>"
-        clouds, ccw, paths = self.figure.axes
-        for ax in (clouds, ccw, paths):
+        clouds = [self.result.errors[name] for name in self.METHODS]
+        points = [e.position[e.cw if cw else ~e.cw] for cw in (True, False) for e in clouds]
+        true_path, paths = self.result.paths("ccw", self.METHODS)
+        lines = [true_path, *paths.values()]
+        if self._data is None:                          # the first result: the figure's artists
+            self._draw_first(points, lines)
+        for artist, xy in zip(self._data[:len(points)], points):
+            artist.set_offsets(xy[:, :2])
+        for artist, xy in zip(self._data[len(points):], lines):
+            artist.set_data(xy[:, 0], xy[:, 1])
+        return summary
+
+    def _draw_first(self, points, lines):
+        """The three panels of notebook 03's figures, their data artists animated (then only moved)."""
+        cw, ccw, track = self.figure.axes
+        for ax in (cw, ccw, track):
             ax.cla()
-        plots.final_position_clouds(clouds, self.result, "cw", self.METHODS)
+        plots.final_position_clouds(cw, self.result, "cw", self.METHODS)
         plots.final_position_clouds(ccw, self.result, "ccw", self.METHODS)
-        plots.track_paths(paths, *self.result.paths("ccw", self.METHODS), title="CCW: odometry by method")
-        (self._preview,) = paths.plot([], [], **PREVIEW)
+        plots.track_paths(track, *self.result.paths("ccw", self.METHODS), title="CCW: odometry by method")
+        (self._preview,) = track.plot([], [], **PREVIEW)
+        self._data = [*cw.collections, *ccw.collections, *(line for line in track.lines
+                                                         if line.get_label() not in ("", PREVIEW["label"])
+                                                         and not line.get_label().startswith("_"))]
+        for artist in self._data:
+            artist.set_animated(True)
+        self.figure.draw()
+
+
+class WalkApp(_App):
+    """The quadruped's walk: inject leg errors, command a walk, see where the support paws stood.
+
+    Error panel: upper (L1) and lower (L2) leg lengths (%) and the rotator's and the knee's zero
+    offsets (°) of the true legs (the defaults are notebook 04's ``TRUE_LEGS``); drive panel: the
+    walk command {C(x mm/s, y mm/s, θ °/s), T s} and the floor.  The figure shows the trunk's
+    true path, MBO's odometry with the *nominal* legs (what an uncalibrated robot believes) and
+    the support pairs' footprints.  The preview is the quadruped's ideal twin
+    (:func:`~odolab.experiments.quadruped.ideal_angles`): the engine's joint targets, the same
+    for any legs, walked by the triangle model of the sliders' legs — no slip, no servo lag, no
+    knee twist or play, which is what the physics adds when it lands.
+    ``app.result`` holds the last :class:`~odolab.experiments.quadruped.WalkLog`.
+    """
+
+    PAIR_STYLE = ({"marker": "^", "color": plots.COLORS["ccw"], "label": "support pair FL + HR"},
+                  {"marker": "o", "color": plots.COLORS["cw"], "label": "support pair FR + HL"})
+
+    def __init__(self, seed=0, backend=None, errors=None):
+        self.seed = seed
+        true = qx.TRUE_LEGS
+        nominal = NOMINAL_LEGS
+        self.errors = {
+            "upper": percent_slider("upper leg L1 (%)", round((true.upper[0] / nominal.upper[0] - 1) * 100, 2),
+                                    -10.0, 10.0, 0.5),
+            "lower": percent_slider("lower leg L2 (%)", round((true.lower[0] / nominal.lower[0] - 1) * 100, 2),
+                                    -10.0, 10.0, 0.5),
+            "rotator_zero": _degree_slider("rotator zero (°)", np.degrees(true.zero[0] - nominal.zero[0])),
+            "knee_zero": _degree_slider("knee zero (°)", np.degrees(true.zero[2] - nominal.zero[2])),
+        }
+        self.command = {name: w.FloatSlider(value=value, min=low, max=high, step=step, description=text,
+                                            style=_STYLE, layout=_LAYOUT)
+                        for name, text, value, low, high, step in (
+                            ("x", "forward (mm/s)", 200.0, -250.0, 300.0, 10.0),
+                            ("y", "sideways (mm/s)", 0.0, -200.0, 200.0, 10.0),
+                            ("theta", "turn (°/s)", 0.0, -180.0, 180.0, 10.0),
+                            ("duration", "for (s)", 1.0, 0.5, 5.0, 0.25))}
+        self.floor = w.Dropdown(options=list(qx.FLOORS), description="floor", style=_STYLE, layout=_LAYOUT)
+        self._angles = {}
+        figure = LiveFigure(figsize=(6.0, 4.5), backend=backend)
+        ax = figure.axes[0]
+        (self._true,) = ax.plot([], [], color=plots.COLORS["true"], lw=2, label="trunk, true path", animated=True)
+        (self._odometry,) = ax.plot([], [], color=plots.COLORS["odometry"], lw=1.5, ls="--",
+                                    label="MBO, nominal legs", animated=True)
+        self._paws = [ax.scatter([], [], s=18, animated=True, **style) for style in self.PAIR_STYLE]
+        (self._preview,) = ax.plot([], [], **PREVIEW)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(loc="best", fontsize="small")
+        self._start(figure, [*self.command.values(), self.floor], errors)
+        figure.draw()
+
+    def settings(self):
+        return (tuple(s.value for s in self.errors.values()), tuple(s.value for s in self.command.values()),
+                self.floor.value)
+
+    def true_legs(self):
+        """The legs the sliders describe (LegGeometry)."""
+        e = {k: s.value for k, s in self.errors.items()}
+        zero = (np.radians(e["rotator_zero"]), 0.0, np.radians(e["knee_zero"]))
+        return NOMINAL_LEGS.perturbed(upper=e["upper"] / 100, lower=e["lower"] / 100, zero=zero)
+
+    def instructions(self):
+        """The walk command as one instruction, {C(x mm/s, y mm/s, θ °/s), T ms} (a ValueError if the
+        gait cannot walk it)."""
+        c = self.command
+        instruction = qx.paper_instruction((c["x"].value, c["y"].value, c["theta"].value),
+                                           c["duration"].value * 1000)
+        check_command(instruction.command)
+        return (instruction,)
+
+    def setup(self):
+        return qx.WalkSetup(floor=self.floor.value, legs=self.true_legs())
+
+    def simulate(self):
+        """Walk the command with the sliders' legs; return its WalkLog."""
+        (log,) = qx.walk([("app", self.instructions())], self.setup(), seed=self.seed)
+        return log
+
+    def preview_path(self):
+        """The ideal twin's trunk path (x, y arrays, m) for the sliders' legs."""
+        instructions = self.instructions()
+        if instructions not in self._angles:            # the engine's targets, once per command
+            self._angles[instructions] = qx.ideal_angles(instructions)
+        path = mbo.path(self.true_legs(), self._angles[instructions])
+        return path[:, 0], path[:, 1]
+
+    def draw_result(self):
+        """The trunk's path, MBO's with the nominal legs, the footprints, and MBO's end error."""
+        log = self.result
+        odometry = mbo.path(NOMINAL_LEGS, log.angles)
+        self._true.set_data(log.pose[:, 0], log.pose[:, 1])
+        self._odometry.set_data(odometry[:, 0], odometry[:, 1])
+        points, pair = qx.footprints(log, self.setup())
+        for k, paws in enumerate(self._paws):
+            paws.set_offsets(points[pair == k])
+        miss = odometry[-1] - log.true
+        return (f"walked {np.hypot(*log.true[:2]) * 1000:.0f} mm, turned {np.degrees(log.true[2]):+.1f}°; "
+                f"MBO with the nominal legs is off by {np.hypot(*miss[:2]) * 1000:.0f} mm and "
+                f"{np.degrees(miss[2]):+.1f}°")
+
+
+def _degree_slider(description, value, limit=6.0):
+    """A slider for an angle error in degrees."""
+    return w.FloatSlider(value=round(float(value), 1), min=-limit, max=limit, step=0.1, description=description,
+                         readout_format="+.1f", style=_STYLE, layout=_LAYOUT, continuous_update=True)

@@ -26,10 +26,12 @@ from tqdm.auto import tqdm
 from odolab._validate import check_range
 from odolab.calibration import direct, mbo
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
+from odolab.kinematics.legs import PAIRS, forward_kinematics, support_pair
 from odolab.kinematics.odometry import relative_poses
 from odolab.physics.bodies import batch_order
 from odolab.physics.paws import PawSolver
 from odolab.physics.world import FloorPatch, World
+from odolab.robots.gait import Engine
 from odolab.robots.quadruped import Quadruped
 from odolab.sensors import JOINT_PERIOD, Camera, JointSensors
 
@@ -198,6 +200,51 @@ def _patches(rng, centre, setup):
     return out
 
 
+def _schedule(instructions):
+    """Start times (s) of each instruction, and the end of the last."""
+    return np.cumsum([0.0] + [i.duration for i in instructions])
+
+
+def _step_at(times, t):
+    """Index of the instruction running at ``t`` s (len(instructions) once they are done)."""
+    return int(np.searchsorted(times, t + 1e-9, side="right")) - 1
+
+
+def _command(instructions, step):
+    return instructions[step].command if step < len(instructions) else (0.0, 0.0, 0.0)
+
+
+def _samples(duration):
+    """Joint-sensor samples of a walk of ``duration`` s and its :data:`SETTLE` time."""
+    return int(round((duration + SETTLE) / JOINT_PERIOD)) + 1
+
+
+def ideal_angles(instructions, setup=WalkSetup()):
+    """The joint angles (N, 4, 3) in rad the walking engine commands for ``instructions``,
+    sampled as :func:`walk` samples the joint sensors: what an ideal quadruped's joints read.
+
+    The ideal twin of the quadruped: servos that hold the engine's targets exactly and paws
+    that never slip, so its trunk moves as its support paws say.  The engine knows only
+    the nominal legs, so these angles are the same for any true legs; the twin's path with
+    legs L is ``mbo.path(L, angles)`` — the triangle model MBO fits (no knee twist, no
+    gearbox play): a millisecond per new leg geometry, for a live preview.
+    """
+    engine = Engine(1)
+    times = _schedule(instructions)
+    substeps = int(round(JOINT_PERIOD / setup.dt))
+    angles = np.empty((_samples(times[-1]), 4, 3))
+    q, current = engine.targets()[0], -1
+    for k in range(len(angles)):
+        step = _step_at(times, k * JOINT_PERIOD)
+        if step != current:
+            current = step
+            engine.set_command(0, _command(instructions, step))
+        angles[k] = q
+        for _ in range(substeps):
+            q = engine.step(setup.dt)[0]
+    return angles
+
+
 def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     """Walk every (name, instructions) of ``sequences`` side by side; return :class:`WalkLog`\\ s.
 
@@ -213,8 +260,8 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     robots = [Quadruped(world, tuple(c), legs=setup.legs, wear=float(w), knee_twist=setup.knee_twist)
               for c, w in zip(centres, wear)]
     sensors = JointSensors(world.rng, setup.joint_resolution, setup.joint_noise)
-    schedule = [np.cumsum([0.0] + [i.duration for i in instr]) for _, instr in sequences]
-    n_samples = int(round((max(s[-1] for s in schedule) + SETTLE) / JOINT_PERIOD)) + 1
+    schedule = [_schedule(instr) for _, instr in sequences]
+    n_samples = _samples(max(s[-1] for s in schedule))
     substeps = int(round(JOINT_PERIOD / setup.dt))
     record = {k: np.zeros((n_samples, len(robots)) + shape) for k, shape in
               (("angles", (4, 3)), ("engine", (3,)), ("command", (3,)), ("pose", (3,)))}
@@ -225,11 +272,10 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     for k in tqdm(range(n_samples), desc="walking", unit="sample", disable=not progress, leave=False):
         t = k * JOINT_PERIOD
         for j, (robot, times) in enumerate(zip(robots, schedule)):
-            step = int(np.searchsorted(times, t + 1e-9, side="right")) - 1
+            step = _step_at(times, t)
             if step != current[j]:
                 current[j] = step
-                instr = sequences[j][1]
-                robot.walk(instr[step].command if step < len(instr) else (0.0, 0.0, 0.0))
+                robot.walk(_command(sequences[j][1], step))
         motor_side = solver.q + setup.backlash / 2 * np.sign(solver.q_dot)     # the gearbox's play
         record["angles"][k] = sensors.read(motor_side)
         record["engine"][k] = solver.engine.speed
@@ -240,11 +286,33 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     camera = Camera(world.rng, setup.camera_xy, setup.camera_theta)
     logs = []
     for j, (name, instr) in enumerate(sequences):
-        end = int(round((schedule[j][-1] + SETTLE) / JOINT_PERIOD)) + 1
+        end = _samples(schedule[j][-1])
         pose = relative_poses(record["pose"][:end, j])
         logs.append(WalkLog(name, instr, record["angles"][:end, j], record["engine"][:end, j],
                             record["command"][:end, j], pose, camera.read(pose[-1]), float(wear[j])))
     return logs
+
+
+def footprints(log, setup=WalkSetup()):
+    """Where the support paws stood: one (x, y) per support paw and stance phase, in m in the
+    walk's start frame (true legs, true trunk pose), and the pair (0: FL + HR, 1: FR + HL).
+
+    Each stance phase is shown at its middle reading; standing still (all four paws down)
+    has no support pair and is left out.
+    """
+    paws = forward_kinematics(setup.legs.to_vector(), log.angles, setup.knee_twist)      # body frame
+    pair = support_pair(paws)
+    walking = np.any(log.engine_speed != 0.0, axis=1)
+    change = np.flatnonzero(np.diff(pair) != 0) + 1
+    phases = np.split(np.arange(len(pair)), change)
+    middles = np.array([p[len(p) // 2] for p in phases if walking[p].all() and len(p) > 2], dtype=int)
+    legs = np.array(PAIRS)[pair[middles]]                                             # (M, 2)
+    local = np.take_along_axis(paws[middles, :, :2], legs[..., None], axis=1)         # (M, 2, 2)
+    pose = log.pose[middles]
+    c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
+    world = np.stack([pose[:, None, 0] + c * local[..., 0] - s * local[..., 1],
+                      pose[:, None, 1] + s * local[..., 0] + c * local[..., 1]], axis=-1)
+    return world.reshape(-1, 2), np.repeat(pair[middles], 2)
 
 
 # -- calibration and evaluation ------------------------------------------------------

@@ -106,19 +106,22 @@ def segment_overruns(run, straight=1.5, radius=0.75):
 
 
 def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None, straight=1.5, radius=0.75,
-                direction="ccw", overruns=None, step=0.02):
-    """The ideal twin's lap segment by segment: its true path (n, 3) from the start, in m and rad.
+                direction="ccw", overruns=None, step=0.02, believed=False):
+    """The ideal twin's lap segment by segment: its true path (n, 3) from the start, in m and rad
+    — or, with ``believed=True``, the path its odometry (the nominal geometry) computes.
 
     On the no-slip twin (:class:`~odolab.robots.ideal.IdealCar`) the steering is open loop, so
     each segment of :func:`~odolab.tracks.stadium` is an arc of the true curvature the servo
     gives, κ = tan δ_true(u) / L, u the command the computer derives from ``belief``; only the
     arc's length depends on the wheels: the computer ends it when its odometry has gone the
     segment's length (plus its ``overruns``, from :func:`segment_overruns`; the last one is
-    the braking, driven at the settling pause's curvature), and per true metre of an arc of
-    curvature κ the odometry goes f = [(1 + κT/2)·D_nR/D_R + (1 − κT/2)·D_nL/D_L] / 2 (T the
-    true tread, D_n the nominal diameters).  With the overruns of one twin lap of the same
-    speed it follows the twin's lap to about a centimetre, in a millisecond instead of a lap
-    of control cycles: a live preview.  ``step`` (m) spaces the points.
+    the braking, driven at the settling pause's curvature).  Per true metre of an arc of
+    curvature κ the rear wheels roll 1 ± κT/2 (T the true tread) and the encoders, read with
+    the nominal diameters, say r_R(1 + κT/2) and r_L(1 − κT/2), r = D_n/D: the odometry goes
+    f = [r_R(1 + κT/2) + r_L(1 − κT/2)] / 2 and turns [r_R(1 + κT/2) − r_L(1 − κT/2)] / T_n.
+    With the overruns of one twin lap of the same speed it follows the twin's lap to about a
+    centimetre, in a millisecond instead of a lap of control cycles: a live preview.  ``step``
+    (m) spaces the points.
     """
     belief = steering if belief is None else belief
     program = tracks.stadium(straight, radius, direction)
@@ -126,19 +129,24 @@ def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None
     amounts = np.array([seg.amount for seg in program[:-1]] + [0.0])
     amounts[:-2] += overruns[:-1]                                       # each segment's last cycle
     amounts[-1] = overruns[-1]                                          # the braking after the lap
+    r_right = nominal.right_wheel_diameter / true.right_wheel_diameter
+    r_left = nominal.left_wheel_diameter / true.left_wheel_diameter
     dx, dth = [], []
     for seg, amount in zip(program, amounts):
         u = belief.command(np.arctan(nominal.wheelbase * seg.curvature))     # the computer's command
         kappa = np.tan(steering.angle(u)) / true.wheelbase                   # bicycle model: κ = tan δ / L
-        f = ((1 + kappa * true.tread / 2) * nominal.right_wheel_diameter / true.right_wheel_diameter
-             + (1 - kappa * true.tread / 2) * nominal.left_wheel_diameter / true.left_wheel_diameter) / 2
-        length = amount / f
+        right, left = r_right * (1 + kappa * true.tread / 2), r_left * (1 - kappa * true.tread / 2)
+        length = amount / ((right + left) / 2)                               # true metres: odometry's f
         n = max(1, int(np.ceil(length / step)))
-        dx.append(np.full(n, length / n))
-        dth.append(np.full(n, kappa * length / n))
+        if believed:
+            dx.append(np.full(n, (right + left) / 2 * length / n))
+            dth.append(np.full(n, (right - left) / nominal.tread * length / n))
+        else:
+            dx.append(np.full(n, length / n))
+            dth.append(np.full(n, kappa * length / n))
     dx, dth = np.concatenate(dx), np.concatenate(dth)
     heading0 = np.pi if direction == "cw" else 0.0
-    return odometry.integrate(dx + dth / 2, dx - dth / 2, 1.0, "arc", start=(0.0, 0.0, heading0))  # unit base: δθ
+    return odometry.integrate(dx + dth / 2, dx - dth / 2, 1.0, "arc", start=(0.0, 0.0, heading0))
 
 
 def _lap(direction):
@@ -337,7 +345,8 @@ class TrackResult:
 
 def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30, speed=1.0,
                    noise="default", seed=0, steering_offset=0.0, orientation="stargazer",
-                   nominal=CarGeometry(), true=None, steering_fit=None, progress=False, model="physics"):
+                   nominal=CarGeometry(), true=None, steering_fit=None, progress=False, model="physics",
+                   one_world=False):
     """The car paper's protocol: steering calibration, N + N laps, every method, the evaluation.
 
     Parameters
@@ -366,6 +375,10 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
         Show a progress bar.
     model : {"physics", "kinematic"}
         The pymunk car, or its ideal twin (same computer; no steering calibration: its steering is exact).
+    one_world : bool
+        Drive the laps and the fresh laps side by side in one world (2N cars each way: the
+        same draws of placement, servo and sensors per car, each car on its own stretch of
+        floor), in half the control cycles; the live app uses it.  Default: two worlds.
 
     Returns
     -------
@@ -387,9 +400,16 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
         fit = steering_fit or SteeringFit(np.zeros(0), np.zeros(0), np.zeros(0), steering)
     else:
         fit = steering_fit or steering_calibration(steering, nominal, true, noise=noise, seed=int(seeds[0]))
-    laps, fresh = (track_runs(true, nominal, steering=steering, belief=fit.belief, straight=straight,
-                              radius=radius, runs=runs, speed=speed, noise=noise, seed=int(s),
-                              progress=progress, model=model) for s in seeds[1:])
+    def drive_laps(n, seed):
+        return track_runs(true, nominal, steering=steering, belief=fit.belief, straight=straight, radius=radius,
+                          runs=n, speed=speed, noise=noise, seed=int(seed), progress=progress, model=model)
+    if one_world:
+        check_positive_int("runs", runs, 250)
+        both = drive_laps(2 * runs, seeds[1])                 # CW 2N, then CCW 2N
+        laps = both[:runs] + both[2 * runs:3 * runs]
+        fresh = both[runs:2 * runs] + both[3 * runs:]
+    else:
+        laps, fresh = (drive_laps(runs, s) for s in seeds[1:])
     calibrations = calibrate_all(laps, nominal, straight, radius, orientation)
     gyro = cal.fit_exact(laps_summary(laps, nominal, straight, radius, "gyro"))     # the same, on gyro headings
     calibrations["gyro_exact"] = replace(gyro, method="gyro_exact")
