@@ -1,14 +1,16 @@
 """The course in a real browser: JupyterLab on localhost, driven by Debian's chromium.
 
-Starts JupyterLab with private Jupyter folders on a copy of the notebooks,
-opens ``03_car_on_the_track.ipynb`` in chromium through playwright, runs all
-cells, then moves an error slider of the track app: the live figure must change
-at once without Run (the ideal twin's preview), the physics must re-run by
-itself once the slider rests, and Run must re-run it too; the times from the
-key press to the new figure and to the new table are measured in the browser.
-No cell may show an error.  Skipped where chromium or playwright is missing (``.ci/run`` installs
+Starts JupyterLab with private Jupyter folders on a copy of the notebooks and opens,
+in chromium through playwright, every notebook that has a live app (00–04 and the
+capstone's runner): it runs all cells, then moves an error slider of the app.  The
+live figure must change at once without Run (the ideal twin's preview, before any
+physics), the physics must re-run by itself once the slider rests (the runner's
+experiments never do), and Run must re-run it too; the times from the key press to
+the new figure and from Run to the new result are measured in the browser.  No cell
+may show an error.  Skipped where chromium or playwright is missing (``.ci/run`` installs
 both, so CI never skips it).
 """
+import json
 import os
 import shutil
 import socket
@@ -97,46 +99,170 @@ def _wait_until_run(page, timeout_s=300):
     pytest.fail(f"the notebook had not finished after {timeout_s} s: {state}")
 
 
-_FIGURE_JS = """() => {
-    const canvases = [...document.querySelectorAll('.jupyter-widgets canvas')];
+_FIGURE_JS = """el => {
+    const canvases = [...el.querySelectorAll('canvas')];
     if (canvases.length) return canvases.map(c => c.toDataURL()).join('|');       // ipympl's canvas
-    const images = document.querySelectorAll('img.widget-image');                 // the Image fallback
+    const images = el.querySelectorAll('img.widget-image');                       // the Image fallback
     return images.length ? images[images.length - 1].src : null; }"""
+_STATUS_JS = """el => {
+    const s = [...el.querySelectorAll('.widget-html-content')].map(e => e.textContent)
+              .filter(t => /^run \\d+ ·|^choose an experiment/.test(t));
+    return s.length ? s[0] : null; }"""
 
 
-def _app_figure(page):
-    """The pixels of the app's live figure (ipympl's canvas, or the Image widget's data)."""
-    return page.evaluate(_FIGURE_JS)
+class App:
+    """One live app on the page: the output area that holds its error slider ``slider``."""
+
+    def __init__(self, page, slider):
+        self.page = page
+        self.area = page.locator(".jp-OutputArea-output", has=page.locator(".widget-slider", has_text=slider)).first
+        self.area.wait_for(state="attached", timeout=120_000)
+        self.area.scroll_into_view_if_needed()
+        self.handle = self.area.locator(".widget-slider", has_text=slider).locator(".noUi-handle")
+        self.element = self.area.element_handle()
+
+    def figure(self):
+        """The pixels of the app's live figure (ipympl's canvas, or the Image widget's data)."""
+        return self.element.evaluate(_FIGURE_JS)
+
+    def status(self):
+        """The status line: "run n · …" (n counts the physics runs)."""
+        return self.element.evaluate(_STATUS_JS)
+
+    def settled_figure(self, quiet_s=1.0, timeout_s=60.0):
+        """The figure once it has not changed for ``quiet_s`` (late frames of the last run arrived)."""
+        end, last, since = time.monotonic() + timeout_s, self.figure(), time.monotonic()
+        while time.monotonic() < end:
+            self.page.wait_for_timeout(100)
+            now = self.figure()
+            if now != last:
+                last, since = now, time.monotonic()
+            elif time.monotonic() - since >= quiet_s:
+                return now
+        pytest.fail(f"the app's figure kept changing for {timeout_s} s")
+
+    def wait_for_new_figure(self, old, timeout_ms=60_000):
+        """Seconds until the figure differs from ``old``."""
+        start = time.perf_counter()
+        self.page.wait_for_function(f"([el, old]) => ({_FIGURE_JS})(el) !== old", arg=[self.element, old],
+                                    timeout=timeout_ms, polling=20)
+        return time.perf_counter() - start
+
+    def wait_for_run(self, after, timeout_ms=120_000):
+        """Seconds until the status line names a run later than ``after`` (its physics has landed)."""
+        start = time.perf_counter()
+        self.page.wait_for_function(
+            f"""([el, n]) => {{ const s = ({_STATUS_JS})(el); const m = s && s.match(/^run (\\d+) ·/);
+                               return m && Number(m[1]) > n; }}""",
+            arg=[self.element, after], timeout=timeout_ms, polling=20)
+        return time.perf_counter() - start
+
+    def run_number(self):
+        status = self.status() or ""
+        return int(status.split()[1]) if status.startswith("run ") else 0
+
+    def drag(self, pixels=12):
+        """Drag the slider's handle ``pixels`` to the right with the mouse, as a learner does."""
+        box = self.handle.bounding_box()
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        self.page.mouse.move(x, y)
+        self.page.mouse.down()
+        self.page.mouse.move(x + pixels, y, steps=4)
+        self.page.mouse.up()
+
+    def click_run(self):
+        self.area.locator("button", has_text="Run").last.click()
 
 
-def _settled_figure(page, quiet_s=1.0, timeout_s=60.0):
-    """The app's figure once it has not changed for ``quiet_s`` (late frames of the last run arrived)."""
-    end, last, since = time.monotonic() + timeout_s, _app_figure(page), time.monotonic()
-    while time.monotonic() < end:
-        page.wait_for_timeout(100)
-        now = _app_figure(page)
-        if now != last:
-            last, since = now, time.monotonic()
-        elif time.monotonic() - since >= quiet_s:
-            return now
-    pytest.fail(f"the app's figure kept changing for {timeout_s} s")
+def _open_and_run_all(page, url, token, notebook):
+    """Open ``notebook`` in JupyterLab, start its kernel and run every cell."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+    page.goto(f"{url}/lab/tree/{notebook}?reset&token={token}")      # reset: only this notebook is open
+    page.locator(".jp-Notebook").wait_for(timeout=60_000)
+    select = page.locator(".jp-Dialog").get_by_role("button", name="Select", exact=True)
+    try:                                      # JupyterLab may ask which kernel to start
+        select.wait_for(timeout=15_000)
+        select.click()
+    except PlaywrightTimeout:
+        pass
+    page.get_by_text("Kernel status: Idle").first.wait_for(state="attached", timeout=120_000)
+    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+    page.locator(".lm-Menu-itemLabel").get_by_text("Run All Cells", exact=True).click()
+    _wait_until_run(page)
 
 
-def _wait_for_new_figure(page, old, timeout_ms=60_000):
-    """Seconds until the app's figure differs from ``old``."""
+def _no_errors(page):
+    """Outputs on the page that show an error."""
+    return page.evaluate("""() => [...document.querySelectorAll('.jp-OutputArea-output')]
+        .filter(o => o.dataset.mimeType === 'application/vnd.jupyter.stderr'
+                     || /Traceback|Error:/.test(o.textContent))
+        .map(o => o.textContent.slice(0, 300))""")
+
+
+@pytest.fixture(scope="module")
+def browser(lab):
+    if shutil.which("chromium") is None:
+        pytest.skip("Debian's chromium is not installed (apt-get install -y chromium)")
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=shutil.which("chromium"), args=CHROMIUM_ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+@pytest.fixture
+def page(browser, lab):
+    """A fresh page; afterwards every kernel is shut down, so the next notebook has the machine."""
+    url, token = lab
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    try:
+        yield page
+    finally:
+        page.close()
+        for kernel in json.load(urllib.request.urlopen(f"{url}/api/kernels?token={token}")):
+            request = urllib.request.Request(f"{url}/api/kernels/{kernel['id']}?token={token}", method="DELETE")
+            urllib.request.urlopen(request)
+
+
+APPS = [("00_start_here.ipynb", "wheel base (%)"), ("01_odometry_basics.ipynb", "wheel base (%)"),
+        ("02_line_and_spin.ipynb", "wheel base (%)"), ("04_quadruped_mbo.ipynb", "lower leg L2 (%)"),
+        ("06_mystery_robot.ipynb", "right wheel Ø (%)"), ("06_mystery_robot.ipynb", "E_b − 1: tread (%)")]
+"""Every lab's app but the track's (its own test below), and the error slider the test moves."""
+
+
+@pytest.mark.parametrize(("notebook", "slider"), APPS)
+def test_every_labs_app_previews_a_slider_move_without_run(lab, page, notebook, slider, record_property):
+    url, token = lab
+    _open_and_run_all(page, url, token, notebook)
+    app = App(page, slider)
+    if notebook.startswith("06"):                  # the runner shows nothing to fit before an experiment
+        app.click_run()
+        app.wait_for_run(0)
+    before_figure = app.settled_figure()
+    before_run = app.run_number()
+    assert before_figure, "the app's figure is not on the page"
     start = time.perf_counter()
-    page.wait_for_function(f"old => ({_FIGURE_JS})() !== old", arg=old, timeout=timeout_ms, polling=20)
-    return time.perf_counter() - start
-
-
-def _wait_for_new_table(page, old, timeout_ms=120_000):
-    """Seconds until the app prints a table other than ``old`` (a physics run has finished)."""
-    start = time.perf_counter()
-    page.wait_for_function(
-        """old => [...document.querySelectorAll('.widget-html-content pre')]
-                 .some(o => o.textContent.includes('Truth: E_b') && o.textContent !== old)""",
-        arg=old, timeout=timeout_ms, polling=20)
-    return time.perf_counter() - start
+    app.drag()                                     # the twin's preview, no Run pressed
+    drag_s = time.perf_counter() - start           # playwright's mouse moves themselves take this long
+    app.wait_for_new_figure(before_figure)
+    preview_s = time.perf_counter() - start        # from the mouse press to the new figure on screen
+    assert app.run_number() == before_run          # the figure changed before any physics ran
+    if notebook.startswith("06"):                  # the runner never runs an experiment by itself
+        page.wait_for_timeout(1500)
+        assert app.run_number() == before_run
+    else:                                          # the others re-run once the slider rests
+        app.wait_for_run(before_run)
+    last = app.run_number()
+    app.click_run()
+    run_s = app.wait_for_run(last)
+    record_property("browser_preview_s", round(preview_s, 3))
+    record_property("browser_drag_s", round(drag_s, 3))
+    record_property("browser_run_s", round(run_s, 3))
+    print(f"browser, {notebook}: preview {preview_s:.3f} s after the press (the drag itself {drag_s:.3f} s), "
+          f"Run {run_s:.2f} s")
+    assert _no_errors(page) == []
 
 
 def _app_table(page):
@@ -144,58 +270,29 @@ def _app_table(page):
     return page.locator(".widget-html-content pre", has_text="Truth: E_b").last.text_content()
 
 
-def test_track_notebook_runs_and_its_slider_changes_the_result(lab, record_property):
-    from playwright.sync_api import TimeoutError as PlaywrightTimeout
-    from playwright.sync_api import sync_playwright
-
+def test_track_notebook_runs_and_its_slider_changes_the_result(lab, page, record_property):
     url, token = lab
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.goto(f"{url}/lab/tree/03_car_on_the_track.ipynb?token={token}")
-            page.locator(".jp-Notebook").wait_for(timeout=60_000)
-            select = page.locator(".jp-Dialog").get_by_role("button", name="Select", exact=True)
-            try:                                      # JupyterLab may ask which kernel to start
-                select.wait_for(timeout=15_000)
-                select.click()
-            except PlaywrightTimeout:
-                pass
-            page.get_by_text("Kernel status: Idle").first.wait_for(state="attached", timeout=120_000)
-            page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-            page.locator(".lm-Menu-itemLabel").get_by_text("Run All Cells", exact=True).click()
-            _wait_until_run(page)
-            status = page.locator(".widget-html-content", has_text="position RMSE after exact calibration")
-            status.wait_for(state="attached", timeout=120_000)
-            before_table, before_figure = _app_table(page), _settled_figure(page)
-            assert before_figure, "the app's figure is not on the page"
+    _open_and_run_all(page, url, token, "03_car_on_the_track.ipynb")
+    app = App(page, "tread (%)")
+    app.wait_for_run(0)
+    before_table, before_run, before_figure = _app_table(page), app.run_number(), app.settled_figure()
+    assert before_figure, "the app's figure is not on the page"
+    app.handle.focus()
+    app.handle.press("ArrowRight")                 # one step: the twin's preview, no Run pressed
+    preview_s = app.wait_for_new_figure(before_figure)
+    assert _app_table(page) == before_table and app.run_number() == before_run   # no physics yet
+    for _ in range(24):                            # 25 steps of 0.1 %: tread from −2.0 % to +0.5 %
+        app.handle.press("ArrowRight")
+    settled_s = app.wait_for_run(before_run)       # the sliders rest: the physics re-runs
+    assert "E_b = 1.0050" in _app_table(page)      # the tread the slider now says (+0.5 %)
 
-            tread = page.locator(".widget-slider", has_text="tread (%)")
-            tread.scroll_into_view_if_needed()
-            handle = tread.locator(".noUi-handle")
-            handle.focus()
-            handle.press("ArrowRight")                 # one step: the twin's preview, no Run pressed
-            preview_s = _wait_for_new_figure(page, before_figure)
-            assert _app_table(page) == before_table    # the physics has not run yet
-            for _ in range(24):                       # 25 steps of 0.1 %: tread from −2.0 % to +0.5 %
-                handle.press("ArrowRight")
-            settled_s = _wait_for_new_table(page, before_table)     # the sliders rest: the physics re-runs
-            after_table = _app_table(page)
-            assert "E_b = 1.0050" in after_table      # the tread the slider now says (+0.5 %)
-
-            handle.press("ArrowLeft")                  # +0.4 %, and Run at once
-            page.locator(".jupyter-widgets button", has_text="Run").last.click()
-            run_s = _wait_for_new_table(page, after_table)
-            assert "E_b = 1.0040" in _app_table(page)
-            record_property("browser_preview_s", round(preview_s, 3))
-            record_property("browser_settled_run_s", round(settled_s, 3))
-            record_property("browser_run_s", round(run_s, 3))
-            print(f"browser: preview {preview_s:.3f} s, run after settling {settled_s:.2f} s, Run {run_s:.2f} s")
-
-            errors = page.evaluate("""() => [...document.querySelectorAll('.jp-OutputArea-output')]
-                .filter(o => o.dataset.mimeType === 'application/vnd.jupyter.stderr'
-                             || /Traceback|Error:/.test(o.textContent))
-                .map(o => o.textContent.slice(0, 300))""")
-            assert errors == []
-        finally:
-            browser.close()
+    app.handle.press("ArrowLeft")                  # +0.4 %, and Run at once
+    last = app.run_number()
+    app.click_run()
+    run_s = app.wait_for_run(last)
+    assert "E_b = 1.0040" in _app_table(page)
+    record_property("browser_preview_s", round(preview_s, 3))
+    record_property("browser_settled_run_s", round(settled_s, 3))
+    record_property("browser_run_s", round(run_s, 3))
+    print(f"browser, 03: preview {preview_s:.3f} s, run after settling {settled_s:.2f} s, Run {run_s:.2f} s")
+    assert _no_errors(page) == []

@@ -5,7 +5,9 @@ floating-point path: numpy picks SIMD kernels at run time (AVX-512, AVX2, or the
 OpenBLAS picks kernels for the core it finds.  A learner's laptop, Binder and the next CI machine
 all take other paths.  This test runs the whole notebook suite once more with numpy's dispatch cut
 down to its baseline and OpenBLAS forced onto an older core's kernels, so an output that holds only
-on this machine's path fails here.
+on this machine's path fails here.  The same run draws the live apps with the other backend (an
+Agg-rendered image instead of ipympl's canvas): nbval and the notebooks' assertions must not depend
+on which one is active.
 """
 import os
 import platform
@@ -60,8 +62,9 @@ def test_the_other_cpu_environment_really_changes_the_kernels():
     assert here["simd"] or here["blas"] != there["blas"], "nothing differs from this machine"
 
 
-def test_notebooks_print_the_same_with_other_simd_and_blas_kernels():
+def test_notebooks_print_the_same_with_other_simd_and_blas_kernels_and_the_other_app_backend():
     env, _ = other_cpu_environment()
+    env["ODOLAB_APP_BACKEND"] = "image"               # the suite's own run uses ipympl's canvas
     run = subprocess.run([sys.executable, "-m", "pytest", "--nbval", "notebooks", "-q", "--no-header"],
                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=3000)
     assert run.returncode == 0, run.stdout[-6000:] + run.stderr[-2000:]
