@@ -33,6 +33,10 @@ REPEAT = 3
 run of a shared machine); the slow ones are timed once."""
 
 
+APP_REPEAT = 5
+"""The apps' physics runs are the best of this many (each a fraction of a second)."""
+
+
 def _timed(fn, *args, **kwargs):
     start = time.perf_counter()
     out = fn(*args, **kwargs)
@@ -111,6 +115,8 @@ def _live_apps():
                               ("track", TrackApp(runs=1), "tread"), ("walk", WalkApp(), "lower"),
                               ("capstone", ExperimentRunner(MysteryRobot(0)), "right_wheel_diameter"),
                               ("capstone_car", LapRunner(MysteryRobot(0, "carlike")), "E_b")):
+        if hasattr(app.figure.widget, "syncing_data_url"):  # ipympl, as once a browser view is up: it then
+            app.figure.widget.syncing_data_url = False      # stops re-encoding a snapshot of every frame
         app.run()
         app.preview()                                       # the first preview of a path runs its twin once
         steps = iter(range(1, 100))
@@ -119,7 +125,7 @@ def _live_apps():
             app.errors[slider].value = 0.1 * next(steps)         # the observer previews, as a drag does
         preview[name] = _best(move)
         seconds = []
-        for _ in range(REPEAT):                             # a step, then the run its release starts
+        for _ in range(APP_REPEAT):                         # a step, then the run its release starts
             move()
             seconds.append(_timed(app.run)[1])
         run[name] = min(seconds)
