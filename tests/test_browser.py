@@ -2,8 +2,11 @@
 
 Starts JupyterLab with private Jupyter folders on a copy of the notebooks and opens,
 in chromium through playwright, every notebook that has a live app (00–04 and the
-capstone's runner): it runs all cells, then moves an error slider of the app.  The
-live figure must change at once without Run (the ideal twin's preview, before any
+capstone's runner): it runs all cells and, with no click, compares each app's figure on
+screen with the frame its kernel last drew: the pixels where the data artists differ from
+the still background must show the data (a view that came up after the run and asked for
+a full render once showed axes and legends only).  Then it moves an error slider of the
+app.  The live figure must change at once without Run (the ideal twin's preview, before any
 physics), the physics must re-run by itself once the slider rests (the runner's
 experiments never do), and Run must re-run it too; the times from the key press to
 the new figure and from Run to the new result are measured in the browser.  No cell
@@ -74,7 +77,7 @@ def lab(tmp_path_factory):
                 time.sleep(0.5)
         else:
             pytest.fail("JupyterLab did not start within 60 s")
-        yield url, token
+        yield url, token, root / "runtime"
     finally:
         server.terminate()
         try:
@@ -191,6 +194,77 @@ def _open_and_run_all(page, url, token, notebook):
     _wait_until_run(page)
 
 
+_KERNEL_FRAMES = """
+import gc as _gc, numpy as _np
+from odolab.course.live import LiveFigure as _LiveFigure
+for _i, _live in enumerate(o for o in _gc.get_objects() if type(o) is _LiveFigure):  # isinstance: dead proxies
+    _canvas = _live.figure.canvas
+    _now = _canvas.copy_from_bbox(_live.figure.bbox)
+    _canvas.restore_region(_live._background)           # the still artists alone, as a full render draws them
+    _np.save(f"{folder}/{_i}_still.npy", _np.asarray(_canvas.buffer_rgba())[..., :3])
+    for _artist in _live.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
+        _artist.draw(_canvas.get_renderer())            # and the data artists over them
+    _np.save(f"{folder}/{_i}_full.npy", _np.asarray(_canvas.buffer_rgba())[..., :3])
+    _canvas.restore_region(_now)                        # as it was; nothing is sent to the browser
+"""
+
+
+def _kernel_frames(url, token, runtime):
+    """``[(full, still), …]`` for every live figure in the notebook's kernel: its figure with the
+    data artists' present values, and its still background without them (RGB arrays).  The kernel is asked
+    through its connection file, and sends nothing to the browser."""
+    import tempfile
+
+    import numpy as np
+    from jupyter_client import BlockingKernelClient
+    (session,) = json.load(urllib.request.urlopen(f"{url}/api/sessions?token={token}"))
+    client = BlockingKernelClient(connection_file=str(runtime / f"kernel-{session['kernel']['id']}.json"))
+    client.load_connection_file()
+    client.start_channels()
+    folder = tempfile.mkdtemp()
+    try:
+        reply = client.execute_interactive(_KERNEL_FRAMES.replace("{folder}", folder), timeout=60,
+                                           output_hook=lambda msg: None)
+        assert reply["content"]["status"] == "ok", reply["content"]
+    finally:
+        client.stop_channels()
+    count = len(list(Path(folder).glob("*_full.npy")))
+    return [tuple(np.load(Path(folder) / f"{i}_{kind}.npy") for kind in ("full", "still")) for i in range(count)]
+
+
+_CANVAS_JS = "el => { const c = el.querySelector('canvas'); return c ? c.toDataURL('image/png') : null; }"
+
+
+def _assert_shows_its_data(app, frames, name, timeout_s=10.0):
+    """Within ``timeout_s`` of Run All and with no click, the app's canvas shows its kernel's figure:
+    where the data artists change the still background, the screen has the data's pixels."""
+    import base64
+    import io
+
+    import numpy as np
+    from PIL import Image
+    deadline, best = time.monotonic() + timeout_s, None
+    while time.monotonic() < deadline:
+        url = app.element.evaluate(_CANVAS_JS)
+        assert url, f"{name}: the app's figure is not an ipympl canvas on the page"
+        screen = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"), int)
+        scores = []
+        for full, still in frames:
+            if full.shape != screen.shape:
+                continue
+            data = np.abs(full.astype(int) - still).max(axis=-1) > 40           # the data artists' pixels
+            like_data = np.abs(screen - full).max(axis=-1) <= 40
+            scores.append((like_data[data].mean() if data.any() else 1.0, int(data.sum()), like_data.mean()))
+        best = max(scores, default=None)
+        if os.environ.get("ODOLAB_SCREENSHOTS"):                                # a folder: look at them
+            Image.fromarray(screen.astype(np.uint8)).save(Path(os.environ["ODOLAB_SCREENSHOTS"]) / f"{name}.png")
+        if best and best[0] >= 0.9 and best[2] >= 0.98:
+            return
+        app.page.wait_for_timeout(250)
+    pytest.fail(f"{name}: {timeout_s} s after Run All the app's figure does not show its data "
+                f"(of the data's pixels, fraction on screen, count; fraction of all pixels alike): {best}")
+
+
 def _no_errors(page):
     """Outputs on the page that show an error."""
     return page.evaluate("""() => [...document.querySelectorAll('.jp-OutputArea-output')]
@@ -215,7 +289,7 @@ def browser(lab):
 @pytest.fixture
 def page(browser, lab):
     """A fresh page; afterwards every kernel is shut down, so the next notebook has the machine."""
-    url, token = lab
+    url, token, _ = lab
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     try:
         yield page
@@ -234,9 +308,10 @@ APPS = [("00_start_here.ipynb", "wheel base (%)"), ("01_odometry_basics.ipynb", 
 
 @pytest.mark.parametrize(("notebook", "slider"), APPS)
 def test_every_labs_app_previews_a_slider_move_without_run(lab, page, notebook, slider, record_property):
-    url, token = lab
+    url, token, runtime = lab
     _open_and_run_all(page, url, token, notebook)
     app = App(page, slider)
+    _assert_shows_its_data(app, _kernel_frames(url, token, runtime), notebook)
     if notebook.startswith("06"):                  # the runner shows nothing to fit before an experiment
         app.click_run()
         app.wait_for_run(0)
@@ -271,10 +346,11 @@ def _app_table(page):
 
 
 def test_track_notebook_runs_and_its_slider_changes_the_result(lab, page, record_property):
-    url, token = lab
+    url, token, runtime = lab
     _open_and_run_all(page, url, token, "03_car_on_the_track.ipynb")
     app = App(page, "tread (%)")
     app.wait_for_run(0)
+    _assert_shows_its_data(app, _kernel_frames(url, token, runtime), "03")
     before_table, before_run, before_figure = _app_table(page), app.run_number(), app.settled_figure()
     assert before_figure, "the app's figure is not on the page"
     app.handle.focus()

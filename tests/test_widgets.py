@@ -146,3 +146,26 @@ def test_a_sliders_rounding_echo_neither_previews_nor_runs():
     assert not app._preview.get_visible() and app.run_count == 1
     app.errors["right_wheel_diameter"].value = 0.45                       # a real step previews
     assert app._preview.get_visible()
+
+
+def _vermillion_pixels(canvas):
+    rgba = np.asarray(canvas.buffer_rgba()).astype(int)
+    return int(np.sum((abs(rgba[..., 0] - 213) < 8) & (abs(rgba[..., 1] - 94) < 8) & (rgba[..., 2] < 8)))
+
+
+def test_a_full_render_asked_for_by_the_browser_shows_the_moving_artists():
+    """ipympl's view asks for a full render when it comes up (refresh, draw) or resizes; a full
+    render leaves animated artists out, so the data must be painted over it before it is sent."""
+    live = LiveFigure(backend="ipympl")
+    (line,) = live.axes[0].plot([0, 1], [0, 1], color="#D55E00", lw=4, animated=True)
+    live.draw()
+    assert _vermillion_pixels(live.figure.canvas) > 200        # our own draw paints the data
+    live.figure.canvas.handle_refresh(None)                     # what the view sends when it comes up
+    live.figure.canvas.handle_draw(None)                        # and the full render that follows
+    assert _vermillion_pixels(live.figure.canvas) > 200        # (0 when a full render left them out)
+    live.figure.canvas.manager.resize(500, 400)                 # a view that resizes the figure
+    live.figure.canvas.handle_draw(None)
+    assert _vermillion_pixels(live.figure.canvas) > 200
+    line.set_data([0, 1], [1, 0])
+    live.blit()                                                 # and a blit after it still moves the data
+    assert _vermillion_pixels(live.figure.canvas) > 200

@@ -66,14 +66,24 @@ class LiveFigure:
         else:
             FigureCanvasAgg(self.figure)
             self.widget = w.Image(format="png")
+        self.figure.canvas.mpl_connect("draw_event", self._on_full_render)
 
     def draw(self):
-        """Render everything: the still artists once into a kept background, then the moving ones."""
-        canvas = self.figure.canvas
-        canvas.draw()                             # Agg render of every artist not animated
+        """Render everything: the still artists into a kept background, then the moving ones."""
+        self.figure.canvas.draw()                 # Agg render; its draw_event runs _on_full_render
+        self._show()
+
+    def _on_full_render(self, event):
+        """After every full render, ours or one a browser's view asks ipympl for (its first frame,
+        a refresh, a resize): keep the still artists as the background and paint the moving ones,
+        which a full render leaves out, before the frame is sent."""
         self.figure.set_layout_engine("none")     # the layout is found once; a blit must not move it
-        self._background = canvas.copy_from_bbox(self.figure.bbox)
-        self.blit()
+        self._background = event.canvas.copy_from_bbox(self.figure.bbox)
+        self._paint_animated(event.renderer)      # (savefig's layout pass renders with drawing disabled)
+
+    def _paint_animated(self, renderer):
+        for artist in self.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
+            artist.draw(renderer)
 
     def update(self):
         """Show the data artists' new values: a :meth:`blit` while every axis still frames its
@@ -90,17 +100,20 @@ class LiveFigure:
         """Paint the animated artists over the kept background and show the result (fast)."""
         canvas = self.figure.canvas
         canvas.restore_region(self._background)
-        for artist in self.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
-            artist.axes.draw_artist(artist) if getattr(artist, "axes", None) else self.figure.draw_artist(artist)
+        self._paint_animated(canvas.get_renderer())
         if self.backend == "ipympl":
             canvas.blit(self.figure.bbox)         # the canvas widget sends the changed pixels
-            if not self._first_frame:             # before any browser view: its first frame and size,
-                canvas._repr_mimebundle_()        # as ipympl sets them when a canvas is displayed alone
-                self._first_frame = True          # (a view, once up, asks for fresh pixels itself)
-        else:
+        self._show()
+
+    def _show(self):
+        """Give the widget the frame just rendered (ipympl's canvas has sent it already)."""
+        if self.backend == "image":
             buffer = io.BytesIO()
-            Image.fromarray(np.asarray(canvas.buffer_rgba())).save(buffer, format="png", compress_level=1)
+            Image.fromarray(np.asarray(self.figure.canvas.buffer_rgba())).save(buffer, format="png", compress_level=1)
             self.widget.value = buffer.getvalue()
+        elif not self._first_frame:               # before any browser view: its first frame and size,
+            self.figure.canvas._repr_mimebundle_()   # as ipympl sets them when a canvas is displayed alone
+            self._first_frame = True              # (a view, once up, asks for a full render itself)
 
 
 def _ipympl():
