@@ -19,7 +19,7 @@ from odolab.calibration import twincat
 from odolab.calibration.carlike import PAPER_RADIUS, paper_car
 from odolab.calibration.mbo import to_paper_units
 from odolab.calibration.registry import RECORDED
-from odolab.course import editions, tables
+from odolab.course import classroom, editions, tables
 from odolab.experiments import line_spin_protocol, umbmark_experiment
 from odolab.experiments import recorded as recorded_experiments
 from odolab.experiments.quadruped import FLOORS, WalkSetup, quadruped_protocol
@@ -225,6 +225,15 @@ def _student_edition(args):
         f"the student edition: {len(written)} notebooks in {args.out_dir} (no solutions, no outputs)"
 
 
+def _nbgrader_course(args):
+    written = classroom.write_course(args.course_dir)
+    if args.json:
+        return {"course_dir": args.course_dir, "assignments": [p.parent.name for p in written]}
+    return "\n".join([f"an nbgrader course in {args.course_dir}: {len(written)} assignments in source/, "
+                      f"its secret in {classroom.SECRET_FILE} (keep it out of what students get)", "next, inside it:",
+                      *(f"  nbgrader generate_assignment {p.parent.name}" for p in written)])
+
+
 def _tidy(args):
     paths = args.notebooks or sorted(editions.course_folder().glob("*.ipynb"))
     for path in paths:
@@ -357,6 +366,10 @@ def build_parser():
     se.add_argument("out_dir", metavar="OUT_DIR", help="a new or empty folder")
     se.add_argument("--json", action="store_true")
     se.set_defaults(run=_student_edition)
+    ng = co_sub.add_parser("nbgrader", help="write the course as an nbgrader course (source/ and its config)")
+    ng.add_argument("course_dir", metavar="COURSE_DIR", help="a new or empty folder")
+    ng.add_argument("--json", action="store_true")
+    ng.set_defaults(run=_nbgrader_course)
     td = co_sub.add_parser("tidy", help="hide the solution cells of the full edition and drop their output")
     td.add_argument("notebooks", nargs="*", metavar="NOTEBOOK", help="default: every notebook of the course")
     td.add_argument("--json", action="store_true")

@@ -2,8 +2,12 @@
 import numpy as np
 import pytest
 
-from odolab.calibration import recorded
+import odolab.calibration.twincat
+from odolab.calibration import carlike, mbo, recorded, twincat
 from odolab.course import function_checks as fc
+from odolab.kinematics import legs
+from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.kinematics.odometry import step
 from odolab.recordings.datasets import fetch
 from odolab.recordings.optiodom import read_dataset
 
@@ -125,3 +129,40 @@ def test_the_residual_check_on_a_real_log():
     assert fc.check_residuals(residuals, dataset, runs).ok
     wrong = fc.check_residuals(lambda p, runs, m: -residuals(p, runs, m), dataset, runs)
     assert not wrong.ok and "case 'no correction" in wrong.message
+
+
+def _kit_umbmark(x_cw, x_ccw, side, b):
+    from odolab.calibration.umbmark import umbmark as kit  # an import inside the function
+    found = kit([(x_cw, 0.0)], [(x_ccw, 0.0)], side, DiffDriveGeometry(wheel_base=b))
+    return found.E_b, found.E_d
+
+
+def _kit_stance(f0, h0, f1, h1):
+    dx, dy, rot, _ = mbo.stance_increments((np.array([f0[0], f1[0]]), np.array([f0[1], f1[1]])),
+                                           (np.array([h0[0], h1[0]]), np.array([h0[1], h1[1]])))
+    return dx[0], dy[0], rot[0]
+
+
+SHORTCUTS = [
+    (fc.check_pose_update, lambda pose, r, left, sf, b: step(pose, r * sf, left * sf, b, "arc")),   # an alias
+    (fc.check_corrections, lambda sf, b, line, spin: (twincat.corrected_scale_factor(sf, line),
+                                                      twincat.corrected_wheel_base(b, spin))),
+    (fc.check_rescale, lambda dr, dl, b, e: (lambda g: (g.right_wheel_diameter, g.left_wheel_diameter, g.wheel_base))(
+        odolab.calibration.twincat.rescaled(DiffDriveGeometry(dr, dl, b), e))),                    # a full path
+    (fc.check_umbmark, _kit_umbmark),
+    (fc.check_exact_inversion, carlike.solve_headings),                                              # the kit's own
+    (fc.check_support_pair_rule, lambda paws: legs.support_pair(paws)),
+    (fc.check_stance_step, _kit_stance)]
+
+
+@pytest.mark.parametrize("check, fn", SHORTCUTS, ids=[c.__name__ for c, _ in SHORTCUTS])
+def test_a_call_to_the_kits_own_solution_fails_and_says_so(check, fn):
+    verdict = check(fn)
+    assert not verdict.ok and "calls the kit's own" in verdict.message, verdict
+
+
+@pytest.mark.parametrize("check, fn", RIGHT, ids=[f.__name__ for _, f in RIGHT])
+def test_a_salt_draws_other_hidden_cases_that_a_right_answer_passes(check, fn):
+    assert check(fn, salt=12345).ok
+    cases = getattr(fc, check.__name__.removeprefix("check_").replace("_rule", "") + "_cases")
+    assert repr(cases(12345)[-1].args) != repr(cases()[-1].args)

@@ -5,14 +5,16 @@ from a generator the learner does not seed, plus named edge cases (a straight
 line, a zero error, a negative error) — and compares it with the kit's own
 implementation.  The verdict is a :class:`~odolab.course.exercises.Check`: it
 names the first case that failed and how (expected vs got), or says "not
-answered yet" while the body is still ``...``.
+answered yet" while the body is still ``...``.  A function that calls the kit's
+own solution of the exercise fails, saying so: the exercise is to write it.
+``salt`` draws other hidden cases (the graded course draws them from its secret).
 
 >>> from odolab.kinematics import odometry
->>> def mine(pose, counts_right, counts_left, metres_per_increment, wheel_base):
+>>> def shortcut(pose, counts_right, counts_left, metres_per_increment, wheel_base):
 ...     return odometry.step(pose, counts_right * metres_per_increment,
 ...                          counts_left * metres_per_increment, wheel_base, "arc")
->>> check_pose_update(mine).ok
-True
+>>> check_pose_update(shortcut)
+❌ Not yet: shortcut() calls the kit's own odometry.step: the exercise is to write the method yourself.
 >>> def unanswered(pose, counts_right, counts_left, metres_per_increment, wheel_base):
 ...     ...
 >>> check_pose_update(unanswered)
@@ -20,6 +22,10 @@ True
 """
 from __future__ import annotations
 
+import builtins
+import dis
+import importlib
+import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,19 +48,72 @@ class Case:
     expected: object
 
 
-def _rng(exercise):
-    return np.random.default_rng([_SALT, exercise])
+def _rng(exercise, salt=None):
+    return np.random.default_rng([_SALT if salt is None else salt, exercise])
 
 
 def _short(value):
     return np.array2string(np.asarray(value, dtype=float), precision=6, separator=", ", suppress_small=True)
 
 
-def check_function(fn, cases, *, atol, rtol=1e-9):
-    """Call ``fn(*case.args)`` on every case and compare with ``case.expected`` (to ``atol``/``rtol``)."""
+def _code_objects(fn):
+    """``fn``'s code and every code nested in it (inner functions, comprehensions)."""
+    todo, found = [fn.__code__], []
+    while todo:
+        code = todo.pop()
+        found.append(code)
+        todo += [c for c in code.co_consts if isinstance(c, types.CodeType)]
+    return found
+
+
+def _reachable(fn):
+    """Every object ``fn`` can reach by a name: its globals, closure and imports, and their
+    attributes that its code names (``odolab.kinematics.odometry.step`` as well as ``step``)."""
+    codes = _code_objects(fn)
+    names = {n for code in codes for n in code.co_names} | {n for code in codes for n in code.co_freevars}
+    scope = {**vars(builtins), **getattr(fn, "__globals__", {})}
+    found = [fn] + [scope[n] for n in names if n in scope]
+    found += [cell.cell_contents for cell in (getattr(fn, "__closure__", None) or ()) if cell.cell_contents]
+    for code in codes:
+        for instruction in dis.get_instructions(code):
+            if instruction.opname == "IMPORT_NAME":
+                try:
+                    found.append(importlib.import_module(instruction.argval))
+                except ImportError:
+                    pass
+    seen, todo = [], list(found)
+    while todo:
+        obj = todo.pop()
+        if any(obj is s for s in seen):
+            continue
+        seen.append(obj)
+        if isinstance(obj, types.ModuleType):
+            todo += [getattr(obj, n) for n in names if hasattr(obj, n)]
+    return seen
+
+
+def kit_calls(fn, solutions):
+    """The kit's functions among ``solutions`` that ``fn`` reaches, as ``module.function`` names.
+
+    >>> from odolab.calibration import twincat
+    >>> kit_calls(lambda sf, e: twincat.corrected_scale_factor(sf, e), [twincat.corrected_scale_factor])
+    ['twincat.corrected_scale_factor']
+    >>> kit_calls(lambda sf, e: sf / (1 + e), [twincat.corrected_scale_factor])
+    []
+    """
+    reached = _reachable(fn)
+    return [f"{s.__module__.rsplit('.', 1)[-1]}.{s.__name__}" for s in solutions if any(r is s for r in reached)]
+
+
+def check_function(fn, cases, *, atol, rtol=1e-9, solutions=()):
+    """Call ``fn(*case.args)`` on every case and compare with ``case.expected`` (to ``atol``/``rtol``);
+    a ``fn`` that calls one of the kit's ``solutions`` fails, saying so."""
     if not callable(fn):
         return Check(False, f"{UNANSWERED}: define a function, got {fn!r}.")
     name = getattr(fn, "__name__", "your function")
+    if hasattr(fn, "__code__") and (called := kit_calls(fn, solutions)):
+        return Check(False, f"{name}() calls the kit's own {', '.join(called)}: "
+                            "the exercise is to write the method yourself.")
     for case in cases:
         try:
             got = fn(*case.args)
@@ -82,9 +141,9 @@ def answered(fn, check):
 
 # -- 01: the pose update from encoder counts -------------------------------------------
 
-def pose_update_cases():
+def pose_update_cases(salt=None):
     """The arc rule (exact for a constant-curvature cycle) on hidden cases."""
-    rng = _rng(1)
+    rng = _rng(1, salt)
     sf, b = 1.534e-5, 0.55
     named = [("a straight line (equal counts)", (0.0, 0.0, 0.3), 650, 650),
              ("a spin on the spot", (1.0, -2.0, 0.0), 400, -400),
@@ -98,15 +157,17 @@ def pose_update_cases():
             for n, p, r, left in cases]
 
 
-def check_pose_update(fn):
+def check_pose_update(fn, *, salt=None):
     """``fn(pose, counts_right, counts_left, metres_per_increment, wheel_base)`` → new (x, y, θ)."""
-    return check_function(fn, pose_update_cases(), atol=1e-12)
+    return check_function(fn, pose_update_cases(salt), atol=1e-12,
+                          solutions=(odometry.step, odometry.advance, odometry.integrate, odometry.final_pose,
+                                     odometry.from_counts))
 
 
 # -- 02: the TwinCAT corrections (Eqs. 15–16) and UMBmark ------------------------------
 
-def corrections_cases():
-    rng = _rng(2)
+def corrections_cases(salt=None):
+    rng = _rng(2, salt)
     named = [("zero errors", 0.0, 0.0), ("the paper's line and spin", -0.00081, 0.00302),
              ("a negative spin error", 0.002, -0.004)]
     named += [(f"random {k + 1}", *rng.uniform(-0.03, 0.03, 2)) for k in range(6)]
@@ -116,13 +177,14 @@ def corrections_cases():
             for n, line, spin in named]
 
 
-def check_corrections(fn):
+def check_corrections(fn, *, salt=None):
     """``fn(sf, wheel_base, line_error, spin_error)`` → (SF', b') by Eqs. (15)–(16); errors as fractions."""
-    return check_function(fn, corrections_cases(), atol=1e-15)
+    return check_function(fn, corrections_cases(salt), atol=1e-15,
+                          solutions=(twincat.corrected_scale_factor, twincat.corrected_wheel_base))
 
 
-def rescale_cases():
-    rng = _rng(8)
+def rescale_cases(salt=None):
+    rng = _rng(8, salt)
     named = [("a line with no error", (0.1, 0.1, 0.55), 0.0), ("a line 1 % long", (0.1002, 0.0998, 0.548), 0.01),
              ("a negative error (the line 2 % short)", (0.101, 0.1, 0.56), -0.02)]
     named += [(f"random {k + 1}", tuple(np.array([0.1, 0.1, 0.55]) * (1 + rng.uniform(-0.03, 0.03, 3))),
@@ -134,13 +196,14 @@ def rescale_cases():
     return out
 
 
-def check_rescale(fn):
+def check_rescale(fn, *, salt=None):
     """``fn(d_right, d_left, wheel_base, line_error)`` → the three lengths after the line (m; error a fraction)."""
-    return check_function(fn, rescale_cases(), atol=1e-15)
+    return check_function(fn, rescale_cases(salt), atol=1e-15,
+                          solutions=(twincat.rescaled, twincat.corrected_scale_factor))
 
 
-def umbmark_cases():
-    rng = _rng(3)
+def umbmark_cases(salt=None):
+    rng = _rng(3, salt)
     named = [("no error at all", 0.0, 0.0), ("only the wheel base wrong (x_cw = x_ccw)", 0.05, 0.05),
              ("only the wheels unequal (x_cw = −x_ccw)", 0.04, -0.04), ("a negative error", -0.07, -0.01)]
     named += [(f"random {k + 1}", *rng.uniform(-0.2, 0.2, 2)) for k in range(6)]
@@ -152,9 +215,9 @@ def umbmark_cases():
     return out
 
 
-def check_umbmark(fn):
+def check_umbmark(fn, *, salt=None):
     """``fn(x_cw, x_ccw, side, wheel_base)`` → (E_b, E_d) from the mean x errors of the squares (m)."""
-    return check_function(fn, umbmark_cases(), atol=1e-12)
+    return check_function(fn, umbmark_cases(salt), atol=1e-12, solutions=(umbmark.umbmark,))
 
 
 # -- 03: the exact inversion from two laps ---------------------------------------------
@@ -165,8 +228,8 @@ def _lap_counts(d_r, d_l, tread, path, turn, n):
     return (s_r * n / (np.pi * d_r), s_l * n / (np.pi * d_l))
 
 
-def exact_inversion_cases():
-    rng = _rng(4)
+def exact_inversion_cases(salt=None):
+    rng = _rng(4, salt)
     n, path = 1024, 7.712
     named = [("no error at all", 0.1005, 0.1005, 0.30), ("the paper's car", 0.1026, 0.0984, 0.3105),
              ("a negative error (right wheel small)", 0.099, 0.102, 0.29)]
@@ -183,9 +246,10 @@ def exact_inversion_cases():
     return out
 
 
-def check_exact_inversion(fn):
+def check_exact_inversion(fn, *, salt=None):
     """``fn(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev, mean_diameter)`` → (D_R, D_L, b)."""
-    return check_function(fn, exact_inversion_cases(), atol=1e-10)
+    return check_function(fn, exact_inversion_cases(salt), atol=1e-10,
+                          solutions=(carlike.solve_headings, carlike.exact))
 
 
 # -- 04: the support pair and a stance's displacement ----------------------------------
@@ -195,8 +259,8 @@ def _stance():
     return np.array([[0.07, 0.07, -0.13], [0.07, -0.07, -0.13], [-0.07, 0.07, -0.13], [-0.07, -0.07, -0.13]])
 
 
-def support_pair_cases():
-    rng = _rng(5)
+def support_pair_cases(salt=None):
+    rng = _rng(5, salt)
     out = []
     for k, (name, lift) in enumerate((("FL and HR down, the others lifted 15 mm", (0, 0.015, 0.015, 0)),
                                       ("FR and HL down, the others lifted 15 mm", (0.015, 0, 0, 0.015)),
@@ -210,13 +274,14 @@ def support_pair_cases():
     return out
 
 
-def check_support_pair_rule(fn):
+def check_support_pair_rule(fn, *, salt=None):
     """``fn(paws)`` with paws (4, 3) of FL, FR, HL, HR (m) → 0 for (FL, HR), 1 for (FR, HL) (§4's rule)."""
-    return check_function(fn, support_pair_cases(), atol=0)
+    return check_function(fn, support_pair_cases(salt), atol=0,
+                          solutions=(legs.support_pair, legs.support_pair_of))
 
 
-def stance_step_cases():
-    rng = _rng(6)
+def stance_step_cases(salt=None):
+    rng = _rng(6, salt)
     named = [("standing still", (0.07, 0.06), (-0.07, -0.06), (0.07, 0.06), (-0.07, -0.06)),
              ("a straight step (paws move back 2 cm)", (0.07, 0.06), (-0.07, -0.06), (0.05, 0.06), (-0.09, -0.06)),
              ("a turn on the spot to the left", (0.07, 0.06), (-0.07, -0.06), (0.0726, 0.0568), (-0.0726, -0.0568))]
@@ -234,16 +299,17 @@ def stance_step_cases():
     return out
 
 
-def check_stance_step(fn):
+def check_stance_step(fn, *, salt=None):
     """``fn(fore_before, hind_before, fore_after, hind_after)`` (x, y in m, body frame) → (dx, dy, dθ)."""
-    return check_function(fn, stance_step_cases(), atol=1e-12)
+    return check_function(fn, stance_step_cases(salt), atol=1e-12,
+                          solutions=(mbo.stance_increments, mbo.increments, mbo.displacement))
 
 
 # -- 05: a least-squares residual on a real log ----------------------------------------
 
-def residual_cases(dataset, runs):
+def residual_cases(dataset, runs, salt=None):
     """Hidden corrections p = (right scale, left scale, wheel-base scale) on the dataset's runs."""
-    rng = _rng(7)
+    rng = _rng(7, salt)
     named = [("no correction (p = 1, 1, 1)", (1.0, 1.0, 1.0)), ("a larger wheel base", (1.0, 1.0, 1.02)),
              ("a negative correction of the right wheel", (0.99, 1.0, 1.0))]
     named += [(f"random {k + 1}", tuple(1 + rng.uniform(-0.02, 0.02, 3))) for k in range(4)]
@@ -258,8 +324,8 @@ def residual_cases(dataset, runs):
     return [Case(n, (np.array(p), runs, m), kit(p)) for n, p in named]
 
 
-def check_residuals(fn, dataset, runs):
+def check_residuals(fn, dataset, runs, *, salt=None):
     """``fn(p, runs, metadata)`` → the runs' final position errors (true − odometry), flattened (m)."""
     if dataset.metadata.robot != "diff":
         raise ValueError(f"dataset must be of a differential drive, got robot {dataset.metadata.robot!r}")
-    return check_function(fn, residual_cases(dataset, runs), atol=1e-9)
+    return check_function(fn, residual_cases(dataset, runs, salt), atol=1e-9)
