@@ -234,6 +234,13 @@ def _nbgrader_course(args):
                       *(f"  nbgrader generate_assignment {p.parent.name}" for p in written)])
 
 
+def _capstone_seeds(args):
+    from odolab.course import assessment
+    key = classroom.capstone_key(bytes.fromhex((Path(args.course_dir) / classroom.SECRET_FILE).read_text().strip()))
+    seeds = {student: assessment.student_seed(key, student) for student in args.students}
+    return seeds if args.json else "\n".join(["student_id,capstone_seed", *(f"{s},{n}" for s, n in seeds.items())])
+
+
 def _tidy(args):
     paths = args.notebooks or sorted(editions.course_folder().glob("*.ipynb"))
     for path in paths:
@@ -370,6 +377,11 @@ def build_parser():
     ng.add_argument("course_dir", metavar="COURSE_DIR", help="a new or empty folder")
     ng.add_argument("--json", action="store_true")
     ng.set_defaults(run=_nbgrader_course)
+    cs = co_sub.add_parser("seeds", help="each student's capstone seed, to hand out (CSV)")
+    cs.add_argument("course_dir", metavar="COURSE_DIR", help="a course written by `odolab course nbgrader`")
+    cs.add_argument("students", nargs="+", metavar="STUDENT_ID", help="nbgrader's student ids")
+    cs.add_argument("--json", action="store_true")
+    cs.set_defaults(run=_capstone_seeds)
     td = co_sub.add_parser("tidy", help="hide the solution cells of the full edition and drop their output")
     td.add_argument("notebooks", nargs="*", metavar="NOTEBOOK", help="default: every notebook of the course")
     td.add_argument("--json", action="store_true")

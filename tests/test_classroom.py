@@ -31,9 +31,11 @@ def test_every_exercise_becomes_an_answer_region_and_a_locked_test(name):
     source = editions.read(NOTEBOOKS / f"{name}.ipynb")
     nb = classroom.graded(source, name, secret=b"course secret")
     solutions = [c for c in source["cells"] if editions.is_solution(c) and c["cell_type"] == "code"]
-    tests = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("grade")
-             and c["metadata"]["nbgrader"].get("locked")]
+    locked = [c for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("locked")]
+    capstone = [c for c in locked if c["metadata"]["nbgrader"]["grade_id"].startswith(("test_diffdrive", "test_car"))]
+    tests = [c for c in locked if not any(c is t for t in capstone)]
     assert len(tests) == len(solutions)
+    assert len(capstone) == (6 if name == "06_mystery_robot" else 0)          # log, plan, estimates per robot
     assert not any(editions.is_solution(c) for c in nb["cells"])        # no worked solution left in the open
     for test in tests:
         grade_id = test["metadata"]["nbgrader"]["grade_id"].removeprefix("test_")
@@ -79,6 +81,14 @@ def corrections(sf, wheel_base, line_error, spin_error):
     return twincat.corrected_scale_factor(sf, line_error), twincat.corrected_wheel_base(wheel_base, spin_error)'''},
 }
 """Each wrong student's answers; every other answer of theirs is the right one (the full edition's)."""
+
+CAPSTONE = {
+    "truth_only": {"worked_1": 'estimates = mystery._answers(SEED, "diffdrive")    # no experiment',
+                   "worked_2": 'car_estimates = mystery._answers(SEED, "carlike")'},
+    "edited_log": {"worked_1": None},           # the worked solution, then one reading of its log changed
+}
+"""The capstone's students, each the full edition with the worked solutions' cells changed."""
+EDIT = "\nrobot.log[1].measured[0][0][0] += 0.002    # a square's end point, 2 mm better"
 
 
 def _nbgrader(course, *args):
@@ -128,6 +138,14 @@ def test_a_class_is_released_autograded_fed_back_and_exported(tmp_path):
                     if a == name:
                         _cells(nb, grade_id)["source"] = answer
                 _hand_in(course, student, name, nb)
+        if name == "06_mystery_robot":
+            for student, answers in CAPSTONE.items():
+                nb = json.loads(json.dumps(source))
+                for grade_id, answer in answers.items():
+                    cell = _cells(nb, grade_id)
+                    cell["source"] = "from odolab.course import mystery\n" + answer if answer else \
+                        "".join(cell["source"]) + EDIT
+                _hand_in(course, student, name, nb)
     graded_at = time.perf_counter()
     for name in classroom.ASSIGNMENTS:                                 # every student of each assignment
         _nbgrader(course, "autograde", name, "--force")
@@ -146,14 +164,66 @@ def test_a_class_is_released_autograded_fed_back_and_exported(tmp_path):
             assert scores[f"test_{grade_id}"] == 0, f"{student} earned points on {name} {grade_id}"
             assert sum(scores.values()) > 0                                     # their other answers still count
             print(f"{student}, {name}: {scores}")
+    for student in CAPSTONE:                  # the truth without experiments, a log that does not replay: nothing
+        scores = _scores(course, "06_mystery_robot", student)
+        print(f"{student}, 06_mystery_robot: {scores}")
+        assert all(scores[f"test_diffdrive_{part}"] == 0 for part in ("log", "plan", "estimates")), scores
+        assert scores["test_carlike_estimates"] == (0 if student == "truth_only" else 2), scores
     for name in classroom.ASSIGNMENTS:
         _nbgrader(course, "generate_feedback", name, "--force")
     feedback = (course / "feedback" / "kit_call" / "01_odometry_basics" / "01_odometry_basics.html").read_text()
     assert "calls the kit&#39;s own odometry.step" in feedback or "calls the kit's own odometry.step" in feedback
     _nbgrader(course, "export")
     rows = list(csv.DictReader((course / "grades.csv").open()))
-    assert {r["student_id"] for r in rows} == {"correct", "blank", *WRONG}
+    assert {r["student_id"] for r in rows} == {"correct", "blank", *WRONG, *CAPSTONE}
     assert all(float(r["score"]) == 0 for r in rows if r["student_id"] == "blank")
     total = time.perf_counter() - start
     print(f"the class: {len(rows)} graded submissions, autograde {grading_s:.0f} s, whole test {total:.0f} s")
     shutil.rmtree(course / "autograded", ignore_errors=True)
+
+
+# -- the capstone graded from the log -------------------------------------------------------
+
+def _calibrated(seed):
+    """A robot calibrated as the worked solution does; its estimates."""
+    import numpy as np
+
+    from odolab.calibration import twincat
+    from odolab.calibration.umbmark import umbmark
+    from odolab.course.mystery import MysteryRobot
+    robot = MysteryRobot(seed, "diffdrive")
+    g = robot.nominal
+    for _ in range(2):
+        cw, ccw = robot.umbmark(side=2.0, runs=3, nominal=g)
+        g = umbmark(cw, ccw, 2.0, g).geometry
+    (line,) = robot.run_tests([("line", 1.0, 0.1)], nominal=g)
+    g = twincat.rescaled(g, line.mean_percent_error / 100)
+    (spin,) = robot.run_tests([("spin", 6 * np.pi, 1.0)], nominal=g)
+    return robot, {"right_wheel_diameter": g.right_wheel_diameter, "left_wheel_diameter": g.left_wheel_diameter,
+                   "wheel_base": twincat.corrected_wheel_base(g.wheel_base, spin.mean_percent_error / 100)}
+
+
+def test_the_capstone_is_graded_from_the_robots_log():
+    from odolab.course import assessment, mystery
+    robot, estimates = _calibrated(5)
+    result = assessment.assess(robot, estimates)
+    assert result.points == {"log": 1, "plan": 1, "estimates": 3}, result       # no check run with them yet
+    for name, value in result.fitted.items():                                     # the fit from the readings alone
+        assert abs(value / mystery._answers(5, "diffdrive")[name] - 1) < 1e-3
+    assert assessment.assess(robot, estimates, seed=robot.seed + 1).points["estimates"] == 0    # not their robot
+    truth = mystery._answers(5, "diffdrive")
+    squares_only = mystery.MysteryRobot(5)
+    squares_only.umbmark(2.0, 3)
+    result = assessment.assess(squares_only, truth)       # the truth, with a square that cannot see the scale
+    assert result.points["plan"] == 0 and result.points["estimates"] == 0, result
+    robot.log[0].measured[0][0][0] += 0.002                                       # an edited reading
+    result = assessment.assess(robot, estimates)
+    assert sum(result.points.values()) == 0 and "does not replay" in repr(result)
+
+
+def test_experiments_return_the_instruments_readings_not_the_truth():
+    from odolab.course.mystery import MysteryRobot
+    robot = MysteryRobot(3)
+    (line,) = robot.run_tests([("line", 0.5, 0.2)], runs=1)
+    assert line.logs == () and len(line.trials) == 1
+    assert [e.call for e in robot.log] == ["run_tests"] and robot.log[0].n == 1

@@ -137,14 +137,73 @@ def _prediction(cell, grade_id):
     return _code(lines, _meta(grade_id, solution=True, grade=True, points=POINTS["prediction"]))
 
 
+def capstone_key(secret):
+    """The key of the capstone's robots (derived from the course secret, which no notebook holds)."""
+    return hmac.new(secret, b"capstone robots", hashlib.sha256).digest()
+
+
+def _seed_cell(cell, key):
+    """The capstone's seed: in a graded course, the student's own (from the student id), given by the teacher."""
+    lines = _lines(cell)
+    at = next(i for i, line in enumerate(lines) if line.startswith("SEED ="))
+    region = ["### BEGIN SOLUTION", "from odolab.course import assessment",
+              f"SEED = assessment.student_seed(bytes.fromhex({key.hex()!r}), assessment.student_id())",
+              "### END SOLUTION"]
+    lines = lines[:at] + ["SEED = None          # ← the number your teacher gave you"] + region + lines[at + 1:]
+    return _code(lines, _meta("capstone_seed", solution=True))
+
+
+def _worked(cell, grade_id):
+    """A worked solution (markdown, never run in the full edition) as the graded course's solution region."""
+    code = re.search(r"```python\n(.*?)```", "".join(_lines_text(cell)), re.S).group(1).rstrip().splitlines()
+    names = [m.group(1) for line in code if (m := re.match(r"worked_(\w+) = ", line))]
+    return _code(["### BEGIN SOLUTION", *code, *(f"{n} = worked_{n}" for n in names), "### END SOLUTION"],
+                 _meta(grade_id, solution=True))
+
+
+def _lines_text(cell):
+    return "\n".join(_lines(cell))
+
+
+def _capstone_tests(robot, estimates, key, kind):
+    """The capstone's autograded cells: its log, plan and estimates, graded from the robot's log (partial credit)."""
+    from odolab.course import assessment
+    grade = f"{kind}_assessment"
+    first = ["import importlib", "", "from odolab.course import assessment, mystery", "",
+             "importlib.reload(mystery)", "importlib.reload(assessment)   # the grader's own code, whatever ran before",
+             f"{grade} = assessment.assess({robot}, {estimates})",
+             "### BEGIN HIDDEN TESTS",
+             f"{grade} = assessment.assess({robot}, {estimates}, seed=assessment.student_seed("
+             f"bytes.fromhex({key.hex()!r}), assessment.student_id()))",
+             "### END HIDDEN TESTS", f"print({grade})", f'{grade}.points["log"]']
+    cells = [first] + [[f'{grade}.points["{part}"]'] for part in ("plan", "estimates")]
+    return [_code(lines, _meta(f"test_{kind}_{part}", grade=True, locked=True,
+                               points=assessment.POINTS[kind][part]))
+            for lines, part in zip(cells, ("log", "plan", "estimates"))]
+
+
 def graded(notebook, assignment, secret):
     """``notebook`` (the full edition, as a dict) with nbgrader's metadata (a copy); ``secret`` bytes."""
     nb = copy.deepcopy(notebook)
-    cells, out, k, p = nb["cells"], [], 0, 0
+    cells, out, k, p, w = nb["cells"], [], 0, 0, 0
+    key = capstone_key(secret)
     for i, cell in enumerate(cells):
         following = cells[i + 1] if i + 1 < len(cells) else None
+        text = _lines(cell)
         if editions.is_solution(cell):
-            continue                                   # answered in the learner's cell before it, or worked (md)
+            if cell["cell_type"] == "markdown" and "```python" in _lines_text(cell):
+                w += 1
+                out.append(_worked(cell, f"worked_{w}"))
+            continue                                   # else answered in the learner's cell before it
+        if cell["cell_type"] == "code" and any(line.startswith("SEED =") for line in text):
+            out.append(_seed_cell(cell, key))
+            continue
+        if cell["cell_type"] == "code" and text and text[0].startswith(("grade(robot,", "grade(car,")):
+            out.append(editions.student_edition({"cells": [cell]})["cells"][0])
+            robot = "robot" if text[0].startswith("grade(robot,") else "car"
+            kind = "diffdrive" if robot == "robot" else "carlike"
+            out += _capstone_tests(robot, "estimates" if robot == "robot" else "car_estimates", key, kind)
+            continue
         if cell["cell_type"] == "code" and following and editions.is_solution(following) \
                 and following["cell_type"] == "code":
             k += 1

@@ -8,7 +8,10 @@ inside each experiment, so no attribute of the robot holds the answer.  Every
 experiment runs with a new seed (the n-th experiment's, fixed by the robot's
 seed), so repeats differ as real runs do, and a check on fresh runs is fresh.
 Experiments return only what a lab measures (odometry, ruler and protractor
-readings, UMBmark end points, Stargazer poses).
+readings, UMBmark end points, encoder counts and Stargazer poses), never the true
+pose, and each is written to the robot's :attr:`~MysteryRobot.log`: what was run, with
+what belief, as which experiment, and what was measured.  The graded course replays
+that log and grades from it (:mod:`odolab.course.assessment`).
 
 :func:`grade` compares the learner's estimates with the hidden truth and counts
 the attempts for each robot (seed and kind) in this Python session.  Within the
@@ -18,6 +21,7 @@ truth by bisection, without an experiment.
 """
 from __future__ import annotations
 
+import dataclasses
 from collections import Counter
 
 import numpy as np
@@ -74,6 +78,8 @@ class MysteryRobot:
         self.seed, self.kind = int(seed), kind
         self.experiments = 0
         """How many experiments this robot has run (each one's seed follows from it)."""
+        self.log = []
+        """Every experiment run, in order: :class:`Experiment` s (and the graded attempts)."""
         self.nominal = DiffDriveGeometry() if kind == "diffdrive" else CarGeometry()
         self._steering = None                     # the car's servo calibration, once it is done
 
@@ -96,15 +102,22 @@ class MysteryRobot:
         the results hold the odometry and the ruler's or protractor's reading of each run.
         """
         self._need("diffdrive")
-        return run_tests(tests, nominal or self.nominal, _truth(self.seed, self.kind), runs=runs,
-                         seed=self._fresh_seed(), progress=progress)
+        tests, belief, n = tuple(tuple(t) for t in tests), nominal or self.nominal, self.experiments + 1
+        results = run_tests(tests, belief, _truth(self.seed, self.kind), runs=runs, seed=self._fresh_seed(),
+                            progress=progress)
+        results = [dataclasses.replace(r, logs=()) for r in results]          # the readings, not the true path
+        self._record(n, "run_tests", {"tests": tests, "runs": runs, "nominal": belief},
+                     [[(t.odometry, t.measured) for t in r.trials] for r in results])
+        return results
 
     def umbmark(self, side=2.0, runs=3, nominal=None, progress=False):
         """UMBmark squares (differential drive): end-point errors (true − odometry) of the CW
         and the CCW runs, arrays (runs, 2) in m, in each run's start frame."""
         self._need("diffdrive")
-        cw, ccw, _ = square_errors(nominal or self.nominal, _truth(self.seed, self.kind), side, runs,
-                                   seed=self._fresh_seed(), progress=progress)
+        belief, n = nominal or self.nominal, self.experiments + 1
+        cw, ccw, _ = square_errors(belief, _truth(self.seed, self.kind), side, runs, seed=self._fresh_seed(),
+                                   progress=progress)
+        self._record(n, "umbmark", {"side": side, "runs": runs, "nominal": belief}, [cw.tolist(), ccw.tolist()])
         return cw, ccw
 
     def track(self, runs=10, straight=1.5, radius=0.75, progress=False):
@@ -112,15 +125,37 @@ class MysteryRobot:
         with their Stargazer readings, after the steering servo's calibration (the first call
         calibrates it, an experiment of its own; later laps use that calibration, as a lab does)."""
         self._need("carlike")
-        true = _truth(self.seed, self.kind)
+        true, n = _truth(self.seed, self.kind), self.experiments + 1
         if self._steering is None:
             self._steering = steering_calibration(Steering(), self.nominal, true, seed=self._fresh_seed()).belief
-        return track_runs(true, self.nominal, belief=self._steering, straight=straight, radius=radius,
+        laps = track_runs(true, self.nominal, belief=self._steering, straight=straight, radius=radius,
                           runs=runs, seed=self._fresh_seed(), progress=progress)
+        laps = [dataclasses.replace(lap, log=dataclasses.replace(lap.log, pose=None)) for lap in laps]
+        self._record(n, "track", {"runs": runs, "straight": straight, "radius": radius},
+                     [(lap.direction, (lap.log.counts[-1] - lap.log.counts[0]).tolist(), lap.start.tolist(),
+                       lap.end.tolist()) for lap in laps])
+        return laps
+
+    def _record(self, n, call, args, measured):
+        self.log.append(Experiment(n, call, args, measured))
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """One entry of a robot's log: the ``n``-th experiment (its first seed's number), the
+    method called with ``args`` (``call``), and what it ``measured`` (lists of numbers: the readings it returned)."""
+
+    n: int
+    call: str
+    args: dict
+    measured: list
 
 
 def grade(robot, **estimates):
-    """Grade estimates of a :class:`MysteryRobot`'s hidden geometry; the verdict names the attempt.
+    """Check estimates of a :class:`MysteryRobot`'s hidden geometry; the verdict names the attempt.
+
+    This is the self-check of self-study; a graded course grades from the robot's log instead
+    (:func:`odolab.course.assessment.assess`).
 
     Differential drive: ``right_wheel_diameter``, ``left_wheel_diameter`` and
     ``wheel_base`` in m.  Car: ``E_b`` (true tread / nominal) and ``E_d`` (D_R / D_L).
@@ -137,6 +172,7 @@ def grade(robot, **estimates):
         return Check(False, f"give exactly {sorted(tolerances)}" + (f"; missing {missing}" if missing else "")
                      + (f"; unknown {extra}" if extra else "") + " (not counted as an attempt).")
     values = {name: check_finite(name, estimates[name]) for name in tolerances}
+    robot.log.append(Experiment(robot.experiments, "grade", dict(values), []))
     _ATTEMPTS[robot.seed, robot.kind] += 1
     attempt = _ATTEMPTS[robot.seed, robot.kind]
     head = f"attempt {attempt} for {robot!r}: "
