@@ -8,6 +8,7 @@ import pytest
 
 from odolab.course import mystery
 from odolab.course.mystery import FEEDBACK_ATTEMPTS, TOLERANCES, MysteryRobot, _answers, grade
+from odolab.kinematics.geometry import DiffDriveGeometry
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "06_mystery_robot.ipynb"
 
@@ -43,7 +44,7 @@ def test_per_estimate_verdicts_end_after_the_attempt_budget():
     late = grade(MysteryRobot(11), **wrong)                         # a new object of the same robot counts on
     assert f"attempt {FEEDBACK_ATTEMPTS + 1} " in late.message and "wheel_base" not in late.message
     assert grade(robot, **truth).ok
-    assert grade(MysteryRobot(12), **_answers(12, "diffdrive")).message.startswith("attempt 1 ")
+    assert grade(MysteryRobot(12), **_answers(12, "diffdrive")).message.startswith("self-check, attempt 1 ")
 
 
 def test_repeated_experiments_differ_and_the_robots_seed_fixes_them():
@@ -170,3 +171,23 @@ def test_the_car_bench_predicts_the_laps_orientation_errors_from_a_hypothesis():
     app.errors["E_b"].value = 0.0            # no tread error: what is left, the wheels' ratio, is the same both ways
     shifted = app._predicted.get_offsets()[:, 1]
     assert abs(shifted[0] - shifted[1]) < 0.01 and abs(predicted[0] - predicted[1]) > 5.0
+
+
+def test_the_errors_are_drawn_large_enough_that_the_plan_matters():
+    """Over many seeds: the wheels' common scale is off by more than the tolerance (a calibration
+    without a straight line cannot pass), and the car's errors are where the small-angle method fails."""
+    for seed in range(300):
+        g, n = mystery._truth(seed, "diffdrive"), DiffDriveGeometry()
+        common = (g.right_wheel_diameter + g.left_wheel_diameter) / (n.right_wheel_diameter + n.left_wheel_diameter)
+        assert 0.005 - 1e-12 <= abs(common - 1) <= 0.015 + 1e-12
+        assert 0.03 - 1e-12 <= abs(g.wheel_base / n.wheel_base - 1)
+        car = _answers(seed, "carlike")
+        assert abs(car["E_b"] - 1) >= 0.025 - 1e-12 and abs(car["E_d"] - 1) >= 0.015 - 1e-12
+
+
+def test_the_small_angle_method_fails_the_car_task():
+    from odolab.experiments.track import calibrate_all
+    car = MysteryRobot(3, "carlike")
+    found = calibrate_all(car.track(runs=3), car.nominal, 1.5, 0.75)
+    assert grade(car, E_b=found["exact"].E_b, E_d=found["exact"].E_d).ok
+    assert not grade(car, E_b=found["small_angle"].E_b, E_d=found["small_angle"].E_d).ok

@@ -43,6 +43,12 @@ def test_the_package_itself_needs_no_jupyter_server():
     assert "jupyterlab" in _closure(PROJECT["optional-dependencies"]["lab"])
 
 
+def test_nbgrader_comes_with_the_teacher_extra_only():
+    extras = PROJECT["optional-dependencies"]
+    assert "nbgrader" in _closure(extras["teacher"])
+    assert "nbgrader" not in _closure(PROJECT["dependencies"]) | _closure(extras["lab"])
+
+
 def test_the_python_floor_is_the_one_ci_tests():
     floor = re.match(r">=\s*3\.(\d+)", PROJECT["requires-python"]).group(1)
     assert sys.version_info[:2] >= (3, int(floor))

@@ -44,14 +44,22 @@ _ATTEMPTS = Counter()
 
 
 def _truth(seed, kind):
-    """The hidden geometry of robot ``seed`` (drawn, never stored)."""
+    """The hidden geometry of robot ``seed`` (drawn, never stored).
+
+    The errors are drawn large enough that the plan matters.  Differential drive: the wheels'
+    common scale is 0.5–1.5 % off (only a straight line sees it: a calibration without one misses
+    the 0.2 % tolerance), their ratio 2–4 % and the wheel base 3–6 % (first-order UMBmark needs a
+    second round).  Car: E_b 2.5–5 % and E_d 1.5–4 % off, where the small-angle method's
+    second-order error exceeds the 0.3 % tolerance.  Every sign is random.
+    """
     rng = np.random.default_rng([seed, _SALT, KINDS.index(kind)])
+    signs = rng.choice([-1.0, 1.0], 3)
     if kind == "diffdrive":
         n = DiffDriveGeometry()
-        right, left, base = rng.uniform([-0.02, -0.02, -0.04], [0.02, 0.02, 0.04])
-        return DiffDriveGeometry(n.right_wheel_diameter * (1 + right), n.left_wheel_diameter * (1 + left),
-                                 n.wheel_base * (1 + base))
-    e_b, e_d = rng.uniform([0.96, 0.97], [1.04, 1.03])
+        common, ratio, base = signs * rng.uniform([0.005, 0.02, 0.03], [0.015, 0.04, 0.06])
+        return DiffDriveGeometry(n.right_wheel_diameter * (1 + common + ratio / 2),
+                                 n.left_wheel_diameter * (1 + common - ratio / 2), n.wheel_base * (1 + base))
+    e_b, e_d = 1 + signs[:2] * rng.uniform([0.025, 0.015], [0.05, 0.04])
     return CarGeometry().with_errors(float(e_b), float(e_d))
 
 
@@ -175,7 +183,7 @@ def grade(robot, **estimates):
     robot.log.append(Experiment(robot.experiments, "grade", dict(values), []))
     _ATTEMPTS[robot.seed, robot.kind] += 1
     attempt = _ATTEMPTS[robot.seed, robot.kind]
-    head = f"attempt {attempt} for {robot!r}: "
+    head = f"self-check, attempt {attempt} for {robot!r}: "
     truth = _answers(robot.seed, robot.kind)
     wrong = [name for name, tol in tolerances.items() if abs(values[name] / truth[name] - 1) > tol]
     if not wrong:
