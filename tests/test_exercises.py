@@ -36,3 +36,22 @@ def test_every_unanswered_exercise_says_not_answered_yet():
                  "check_straight_for_eq2": (0.75,)}.get(check.__name__, ())
         verdict = check(None, *extra)
         assert not verdict.ok and exercises.UNANSWERED in verdict.message, check.__name__
+
+
+@pytest.mark.parametrize(("check", "forms"), [
+    (ex.check_curving_wheel, ["right", "Right", "right ", " RIGHT"]),
+    (ex.check_what_agrees, ["b/D", "D/b", "d / b", "ratio"]),
+    (ex.check_support_pair, ["FL+HR", "HR+FL", "fl + hr", "HR + FL"]),
+    (ex.check_leg_error_direction, ["under", "Under", "underestimates", " under"]),
+    (ex.check_method_for_large_errors, ["exact", "Exact", "least squares", "least_squares", "Least-Squares"]),
+])
+def test_a_right_answer_passes_in_any_form(check, forms):
+    for form in forms:
+        assert check(form).ok, (form, check(form))
+
+
+def test_a_wrong_answer_is_not_told_the_right_one():
+    pair = ex.check_support_pair("FR+HL")
+    assert not pair.ok and not any(p in pair.message for p in ("FL", "HR", "−240"))
+    direction = ex.check_leg_error_direction("over")
+    assert not direction.ok and "under" not in direction.message.lower()

@@ -1,4 +1,6 @@
 """The function exercises' checks: a right implementation passes, a wrong one fails naming its case."""
+import re
+
 import numpy as np
 import pytest
 
@@ -166,3 +168,19 @@ def test_a_salt_draws_other_hidden_cases_that_a_right_answer_passes(check, fn):
     assert check(fn, salt=12345).ok
     cases = getattr(fc, check.__name__.removeprefix("check_").replace("_rule", "") + "_cases")
     assert repr(cases(12345)[-1].args) != repr(cases()[-1].args)
+
+
+def test_a_near_miss_shows_the_digits_that_differ_and_the_difference():
+    def nearly(pose, r, left, sf, b):
+        x, y, th = pose_update(pose, r, left, sf, b)
+        return x + 3e-9, y, th
+    verdict = fc.check_pose_update(nearly)
+    expected, got = (re.search(rf"{w} \[([^\]]*)\]", verdict.message).group(1) for w in ("expected", "got"))
+    assert not verdict.ok and expected != got and "difference [" in verdict.message and "3e-09" in verdict.message
+
+
+def test_a_body_without_return_says_it_returned_none():
+    def forgot_return(pose, r, left, sf, b):
+        x, y, th = pose_update(pose, r, left, sf, b)          # noqa: F841 (the learner's bug)
+    verdict = fc.check_pose_update(forgot_return)
+    assert not verdict.ok and "returned None" in verdict.message and "not answered yet" not in verdict.message

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from dataclasses import dataclass
 
 from odolab.calibration import twincat
@@ -66,6 +67,27 @@ def _number(answer, name):
     return value, None
 
 
+def normal_word(answer):
+    """A short text answer in one form: lower case, trimmed, spaces and hyphens as ``_``,
+    and the parts of a pair (``+``) or a ratio (``/``) in a fixed order, so ``"HR + FL"`` is
+    ``"fl+hr"`` and ``"D/b"`` is ``"b/d"``.
+
+    >>> normal_word(" Right "), normal_word("HR + FL"), normal_word("D/b"), normal_word("small-angle")
+    ('right', 'fl+hr', 'b/d', 'small_angle')
+    """
+    text = re.sub(r"[\s\-]+", "_", str(answer).strip().lower())
+    for sign in "+/":
+        if sign in text:
+            text = sign.join(sorted(part.strip("_") for part in text.split(sign)))
+    return text
+
+
+def _word(answer, choices):
+    """``answer`` normalised (:func:`normal_word`) if it is one of ``choices`` (normalised), else None."""
+    word = normal_word(answer)
+    return word if word in {normal_word(c) for c in choices} else None
+
+
 def _close(value, truth, tolerance, what, unit, hint):
     if abs(value - truth) <= tolerance:
         return Check(True, f"{what} is {truth:.6g} {unit} (you said {value:.6g}).")
@@ -85,7 +107,7 @@ def check_increments_per_metre(answer):
 @answer_required
 def check_curving_wheel(answer):
     """Which wheel must be larger for the robot to curve left when driving 'straight'?"""
-    if answer == "right":
+    if _word(answer, ("right",)):
         return Check(True, "a larger right wheel travels further per turn, so the robot "
                            "turns toward the smaller, left wheel: it curves left.")
     return Check(False, "think about which wheel travels further for the same number of "
@@ -135,8 +157,8 @@ def check_straight_for_eq2(answer_m, radius_m):
 @answer_required
 def check_method_for_large_errors(answer):
     """Which method still recovers E_b and E_d when the errors are large (8 %)?"""
-    if answer in ("exact", "least_squares"):
-        return Check(True, f"'{answer}' uses no small-angle approximation, so its error does not "
+    if (word := _word(answer, ("exact", "least_squares", "least squares"))):
+        return Check(True, f"'{word}' uses no small-angle approximation, so its error does not "
                            "grow with the size of the systematic error.")
     return Check(False, "look at the sweep: which curves stay flat as the injected error grows? "
                         "(answer 'small_angle', 'paper', 'exact' or 'least_squares')")
@@ -145,7 +167,7 @@ def check_method_for_large_errors(answer):
 @answer_required
 def check_what_agrees(answer):
     """Across datasets recorded with wrong nominal values, which UMBmark estimate agrees?"""
-    if answer in ("b/D", "wheel_base/diameter", "ratio"):
+    if _word(answer, ("b/D", "wheel_base/diameter", "wheel base/diameter", "ratio")):
         return Check(True, "a square only sees angles, and angles depend on wheel travel over wheel "
                            "base: D/b. The common scale needs a distance, i.e. a straight-line test.")
     return Check(False, "compare the wheel bases, the diameters, and the wheel base divided by the "
@@ -155,13 +177,14 @@ def check_what_agrees(answer):
 @answer_required
 def check_support_pair(answer):
     """Paw heights FL −121, FR −112, HL −118, HR −119 mm: which diagonal pair carries the robot?"""
-    if not isinstance(answer, str) or answer.replace(" ", "").upper() not in ("FL+HR", "FR+HL"):
-        return Check(False, "answer 'FL+HR' or 'FR+HL'.")
-    if answer.replace(" ", "").upper() == "FL+HR":
+    word = _word(answer, ("FL+HR", "FR+HL"))
+    if word is None:
+        return Check(False, f"answer with a diagonal pair, 'FL+HR' or 'FR+HL' (got {answer!r}).")
+    if word == normal_word("FL+HR"):
         return Check(True, "FL + HR sum to −240 mm, FR + HL to −230 mm: FL lies 10 mm below the "
                            "plane of the other three, so FL and its diagonal partner carry the robot.")
-    return Check(False, "compare the two diagonal sums (or put a plane through FR, HL, HR and look "
-                        "where FL lies): FL + HR = −240 mm is the lower pair.")
+    return Check(False, "add the heights of each diagonal pair (or put a plane through three paws and "
+                        "look where the fourth lies): which pair reaches lower?")
 
 
 def check_table2_error_rate(answer):
@@ -179,9 +202,11 @@ def check_table2_error_rate(answer):
 @answer_required
 def check_leg_error_direction(answer):
     """True lower legs 8 % longer than nominal: does MBO with nominal legs under- or overestimate?"""
-    if answer not in ("under", "over"):
-        return Check(False, "answer 'under' or 'over'.")
-    if answer == "under":
+    word = _word(answer, ("under", "over", "underestimate", "overestimate", "underestimates", "overestimates"))
+    if word is None:
+        return Check(False, f"answer 'under' or 'over' (got {answer!r}).")
+    if word.startswith("under"):
         return Check(True, "the same joint swing moves a longer paw farther: the robot walks farther "
                            "than the nominal legs say.")
-    return Check(False, "a longer leg turns the same joint angles into a longer stroke of the paw.")
+    return Check(False, "follow one step: the same joint swing, a longer leg. Does the paw's stroke get "
+                        "longer or shorter than the one MBO computes from the nominal legs?")

@@ -52,8 +52,27 @@ def _rng(exercise, salt=None):
     return np.random.default_rng([_SALT if salt is None else salt, exercise])
 
 
-def _short(value):
-    return np.array2string(np.asarray(value, dtype=float), precision=6, separator=", ", suppress_small=True)
+def _short(value, digits=6):
+    return np.array2string(np.asarray(value, dtype=float), precision=digits, separator=", ", suppress_small=True)
+
+
+_GAP = {"float_kind": lambda v: f"{v:.2g}"}
+
+
+def _mismatch(case, expected, got):
+    """Expected and got with enough digits to tell them apart, and their difference."""
+    scale = max(float(np.max(np.abs(expected), initial=0.0)), 1e-300)
+    gap = float(np.max(np.abs(got - expected)))
+    digits = int(min(16, max(6, np.ceil(np.log10(scale / max(gap, 1e-300))) + 2)))
+    return Check(False, f"case '{case.name}': expected {_short(expected, digits)}, got {_short(got, digits)} "
+                        f"(difference {np.array2string(got - expected, separator=', ', formatter=_GAP)}).")
+
+
+def _is_stub(fn):
+    """Whether ``fn``'s body does nothing (a docstring and ``...``): not answered yet."""
+    code = getattr(fn, "__code__", None)
+    quiet = {"RESUME", "NOP", "LOAD_CONST", "RETURN_VALUE", "RETURN_CONST", "POP_TOP", "CACHE"}
+    return code is not None and all(i.opname in quiet for i in dis.get_instructions(code))
 
 
 def _code_objects(fn):
@@ -119,8 +138,10 @@ def check_function(fn, cases, *, atol, rtol=1e-9, solutions=()):
             got = fn(*case.args)
         except Exception as error:  # a learner's bug, reported as a verdict, not a traceback
             return Check(False, f"case '{case.name}' raised {type(error).__name__}: {error}")
-        if got is None or got is Ellipsis:
+        if got is Ellipsis or (got is None and _is_stub(fn)):
             return Check(False, f"{UNANSWERED}: write the body of {name}().")
+        if got is None:
+            return Check(False, f"case '{case.name}': {name}() returned None: end it with `return` and its result.")
         try:
             got = np.asarray(got, dtype=float)
         except (TypeError, ValueError):
@@ -129,7 +150,7 @@ def check_function(fn, cases, *, atol, rtol=1e-9, solutions=()):
         if got.shape != expected.shape:
             return Check(False, f"case '{case.name}': expected shape {expected.shape}, got {got.shape}.")
         if not np.allclose(got, expected, rtol=rtol, atol=atol):
-            return Check(False, f"case '{case.name}': expected {_short(expected)}, got {_short(got)}.")
+            return _mismatch(case, expected, got)
     return Check(True, f"{name}() agrees with the kit on all {len(cases)} hidden cases "
                        f"({', '.join(c.name for c in cases[:3])}, …).")
 
