@@ -49,6 +49,15 @@ def test_nbgrader_comes_with_the_teacher_extra_only():
     assert "nbgrader" not in _closure(PROJECT["dependencies"]) | _closure(extras["lab"])
 
 
+def test_the_licence_is_an_spdx_expression_with_its_files_and_the_build_backend_is_bounded():
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    assert PROJECT["license"] == "MIT" and all((ROOT / f).is_file() for f in PROJECT["license-files"])
+    assert "MIT License" in (ROOT / "LICENSE").read_text(encoding="utf-8")
+    (backend,) = pyproject["build-system"]["requires"]
+    assert re.fullmatch(r"setuptools>=\d+,<\d+", backend.split("#")[0].strip()), backend
+    assert PROJECT["authors"] and PROJECT["classifiers"] and PROJECT["urls"]["Source"]
+
+
 def test_the_python_floor_is_the_one_ci_tests():
     floor = re.match(r">=\s*3\.(\d+)", PROJECT["requires-python"]).group(1)
     assert sys.version_info[:2] >= (3, int(floor))

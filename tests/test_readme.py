@@ -22,6 +22,13 @@ def test_ci_runs_exactly_the_readme_test_command():
     assert _commands()[1] in ci
 
 
+def test_the_tests_never_touch_the_courses_environment():
+    install, test = _commands()
+    assert install.startswith("python3 -m venv .venv ") and test.startswith("python3 -m venv .venv-test ")
+    assert "rm -rf" not in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert all("-c binder/constraints.txt" in command for command in (install, test))    # the versions CI tests
+
+
 def test_readme_notebook_exists():
     install, _ = _commands()
     notebook = re.search(r"notebooks/\S+\.ipynb", install).group(0)
