@@ -10,7 +10,9 @@ import argparse
 import importlib.util
 import json
 import math
+import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +27,7 @@ from odolab.experiments import recorded as recorded_experiments
 from odolab.experiments.quadruped import FLOORS, WalkSetup, quadruped_protocol
 from odolab.experiments.track import track_protocol
 from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
+from odolab.recordings import datasets
 from odolab.recordings.optiodom import read_dataset
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
@@ -52,6 +55,17 @@ def _count(low, high):
             raise argparse.ArgumentTypeError(f"{text} is outside [{low}, {high}]")
         return value
     return parse
+
+
+class _HELP(argparse.HelpFormatter):
+    """``--help`` gives each option's default (where it has one and its help does not say it)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if not any(action.default is v for v in (None, False, argparse.SUPPRESS)) and "default" not in text \
+                and action.option_strings:
+            text += (" " if text else "") + "(default: %(default)s)"
+        return text
 
 
 def _progress(args):
@@ -120,8 +134,10 @@ def _umbmark(args):
     true = DiffDriveGeometry(args.true_right_wheel_diameter_mm / 1000,
                              args.true_left_wheel_diameter_mm / 1000,
                              args.true_wheel_base_mm / 1000)
+    start = time.perf_counter()
     run = umbmark_experiment(true, side=args.side_m, runs=args.runs, seed=args.seed,
                              progress=_progress(args))
+    elapsed = time.perf_counter() - start
     est = run.estimate
     before, after = run.final_pos_rms_before, run.final_pos_rms_after
     summary = {"E_d": est.E_d, "E_b": est.E_b, "alpha_deg": math.degrees(est.alpha),
@@ -129,7 +145,10 @@ def _umbmark(args):
                "wheel_diameters_mm": [est.geometry.right_wheel_diameter * 1000,
                                       est.geometry.left_wheel_diameter * 1000],
                "wheel_base_mm": est.geometry.wheel_base * 1000,
-               "final_pos_rms_before_m": before, "final_pos_rms_after_m": after}
+               "final_pos_rms_before_m": before, "final_pos_rms_after_m": after,
+               "truth": {"wheel_diameters_mm": [args.true_right_wheel_diameter_mm, args.true_left_wheel_diameter_mm],
+                         "wheel_base_mm": args.true_wheel_base_mm},
+               "seed": args.seed, "elapsed_s": elapsed}
     if args.json:
         return summary
     return (f"UMBmark ({args.runs} × {args.side_m:g} m squares each way): α = {summary['alpha_deg']:+.3f}°, "
@@ -267,8 +286,30 @@ def _bench(args):
     return figures if args.json else bench.format_report(figures)
 
 
+def _dataset_folder(text):
+    """A dataset folder, or the name of a recording the kit knows (``odolab data list``)."""
+    if Path(text).is_dir():
+        return Path(text)
+    if text in datasets.names():
+        return datasets.fetch(text)
+    raise ValueError(f"DATASET {text!r} is neither a folder nor a known recording (see `odolab data list`)")
+
+
+def _data_list(args):
+    rows = [{"name": n, "shipped": datasets.packaged(n)} for n in datasets.names()]
+    return rows if args.json else "\n".join(f"{r['name']}" + ("" if r["shipped"] else "  (downloaded on first use)")
+                                            for r in rows)
+
+
+def _data_path(args):
+    if args.name not in datasets.names():
+        raise ValueError(f"NAME {args.name!r} is not a known recording (see `odolab data list`)")
+    path = str(datasets.fetch(args.name))
+    return {"name": args.name, "path": path} if args.json else path
+
+
 def _log(args):
-    dataset = read_dataset(args.dataset_dir)
+    dataset = read_dataset(_dataset_folder(args.dataset_dir))
     c = recorded_experiments.calibrate(dataset, args.method)
     held = recorded_experiments.cross_validate(dataset, args.method) if args.cross_validate else None
     summary = {"dataset": dataset.name, "robot": dataset.metadata.robot, "method": args.method,
@@ -295,7 +336,9 @@ def _log(args):
 
 def build_parser():
     """The argument parser of the ``odolab`` command."""
-    parser = argparse.ArgumentParser(prog="odolab", description=__doc__.splitlines()[0])
+    from importlib.metadata import version
+    parser = argparse.ArgumentParser(prog="odolab", description=__doc__.splitlines()[0], formatter_class=_HELP)
+    parser.add_argument("--version", action="version", version=f"odolab {version('odolab')}")
     sub = parser.add_subparsers(dest="command", required=True)
     diameter = _number(10.0, 1000.0, "mm")
     base = _number(50.0, 3000.0, "mm")
@@ -325,12 +368,25 @@ def build_parser():
     um.set_defaults(run=_umbmark)
 
     lg = sub.add_parser("log", help="calibrate a recorded dataset (OptiOdom layout)")
-    lg.add_argument("dataset_dir", metavar="DATASET_DIR", help="a folder <id>/ with <id>_metadata.csv")
+    lg.add_argument("dataset_dir", metavar="DATASET",
+                    help="a folder <id>/ with <id>_metadata.csv, or a shipped recording's name (odolab data list)")
     lg.add_argument("--method", choices=tuple(RECORDED), default="least_squares")
     lg.add_argument("--cross-validate", action="store_true",
                     help="also fit without each CW/CCW pair (or run) and test on it")
     lg.add_argument("--json", action="store_true")
     lg.set_defaults(run=_log)
+
+    da = sub.add_parser("data", help="the real robots' recordings the kit ships (OptiOdom)",
+                        description="The OptiOdom recordings the course uses: their names, and where they are.",
+                        epilog="example: odolab data path diff/square/230620202042")
+    da_sub = da.add_subparsers(dest="data", required=True)
+    dl = da_sub.add_parser("list", help="every recording's name")
+    dl.add_argument("--json", action="store_true")
+    dl.set_defaults(run=_data_list)
+    dp = da_sub.add_parser("path", help="the local folder of a recording (unpacked on first use)")
+    dp.add_argument("name", metavar="NAME", help="a name from `odolab data list`")
+    dp.add_argument("--json", action="store_true")
+    dp.set_defaults(run=_data_path)
 
     be = sub.add_parser("bench", help="time the protocols; simulation vs bare pymunk stepping")
     be.add_argument("--runs", type=_count(1, 200), default=30, help="track laps per direction")
@@ -396,7 +452,20 @@ def build_parser():
     qd.add_argument("--seed", type=_count(0, 2**32 - 1), default=0, metavar="S")
     qd.add_argument("--json", action="store_true")
     qd.set_defaults(run=_quadruped)
+    _with_defaults(parser)
     return parser
+
+
+def _with_defaults(parser):
+    """Every parser and subparser says each option's default in ``--help``."""
+    parser.formatter_class = _HELP
+    for action in parser._actions:                  # argparse keeps its actions and subparsers here
+        if action.option_strings and action.help is None \
+                and not any(action.default is v for v in (None, False, argparse.SUPPRESS)):
+            action.help = "(default: %(default)s)"
+        for sub in getattr(action, "choices", None).values() if isinstance(action, argparse._SubParsersAction) \
+                else ():
+            _with_defaults(sub)
 
 
 def main(argv=None):
@@ -407,5 +476,8 @@ def main(argv=None):
         out = args.run(args)
     except ValueError as err:
         parser.exit(2, f"odolab: error: {err}\n")
-    print(json.dumps(out, indent=2) if args.json else out)
+    try:
+        print(json.dumps(out, indent=2) if args.json else out, flush=True)
+    except BrokenPipeError:                        # `odolab … | head`: the reader has all it wanted
+        sys.stdout = open(os.devnull, "w")         # (Python's advice: no second error at exit)
     return 1 if getattr(args, "failed", False) else 0

@@ -2,6 +2,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -136,7 +137,42 @@ def test_log_json_on_a_real_square(capsys):
     assert out["final_pos_rms_after_m"] < out["final_pos_rms_before_m"] / 4
 
 
-def test_log_bad_folder_is_one_line():
+def test_log_bad_folder_is_one_line(tmp_path):
     proc = _run("log", "/nonexistent/dataset")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert "metadata file not found" in proc.stderr.strip().splitlines()[-1]
+    assert "neither a folder nor a known recording" in proc.stderr.strip().splitlines()[-1]
+    proc = _run("log", str(tmp_path))                                # a folder, but not a dataset
+    assert proc.returncode == 2 and "metadata file not found" in proc.stderr.strip().splitlines()[-1]
+
+
+def test_version_and_the_shipped_recordings(capsys):
+    from importlib.metadata import version
+    run = _run("--version")
+    assert run.returncode == 0 and run.stdout.strip() == f"odolab {version('odolab')}"
+    assert main(["data", "list", "--json"]) == 0
+    names = [row["name"] for row in json.loads(capsys.readouterr().out)]
+    assert "diff/square/230620202042" in names
+    assert main(["data", "path", "diff/square/230620202042"]) == 0
+    folder = capsys.readouterr().out.strip()
+    assert (Path(folder) / "230620202042_metadata.csv").is_file()
+    assert main(["log", "diff/square/230620202042", "--json"]) == 0           # a shipped name, not a folder
+    assert json.loads(capsys.readouterr().out)["dataset"] == "230620202042"
+    bad = _run("data", "path", "diff/nothing/1")
+    assert bad.returncode == 2 and "not a known recording" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_closed_pipe_ends_quietly():
+    run = subprocess.run(f"{sys.executable} -m odolab paper car --json | head -c 20", shell=True,
+                         capture_output=True, text=True)
+    assert run.returncode == 0 and run.stdout.startswith("{") and run.stderr == ""
+
+
+def test_help_gives_the_defaults():
+    run = _run("track", "--help")
+    assert run.returncode == 0 and "(default: 0.75)" in run.stdout and "(default: 30)" in run.stdout
+
+
+def test_umbmark_json_says_its_truth_seed_and_time(capsys):
+    assert main(["umbmark", "--runs", "1", "--side-m", "1", "--seed", "4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["seed"] == 4 and out["elapsed_s"] > 0 and set(out["truth"]) == {"wheel_diameters_mm", "wheel_base_mm"}

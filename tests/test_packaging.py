@@ -100,3 +100,10 @@ def test_binder_pins_resolve_for_binders_python(tmp_path):
     resolved = {item["metadata"]["name"].lower().replace("_", "-")
                 for item in json.loads((tmp_path / "report.json").read_text())["install"]}
     assert len(resolved) == len(pins)
+
+
+def test_importing_the_kit_leaves_scipy_stats_for_later():
+    """``scipy.stats`` alone took half of ``import odolab``: it is imported where a test statistic is computed."""
+    run = subprocess.run([sys.executable, "-c", "import sys, odolab; print('scipy.stats' in sys.modules)"],
+                         capture_output=True, text=True, check=True)
+    assert run.stdout.strip() == "False"

@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import optimize
 
 from odolab._validate import check_range
 from odolab.calibration.result import Calibration
@@ -226,6 +226,7 @@ def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(
     dof = max(1, fit.fun.size - 2)
     s2 = 2 * fit.cost / dof
     cov = np.linalg.pinv(fit.jac.T @ fit.jac) * s2
+    from scipy import stats  # here, not at the top: scipy.stats is slow to import
     half = stats.t.ppf(0.975, dof) * np.sqrt(np.diag(cov))
     e_b, e_d = fit.x
     ci = {"E_b": (float(e_b - half[0]), float(e_b + half[0])),

@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 from odolab.calibration.recorded import dead_reckon, final_errors, final_pos_rms, nominal_geometry
 from odolab.calibration.registry import RECORDED
@@ -97,6 +96,7 @@ class HeldOutComparison:
     def paired_test(self, a="least_squares", b="umbmark"):
         """Wilcoxon signed-rank test (scipy.stats.wilcoxon) of the per-run error magnitudes
         of ``a`` against ``b``, pooled over the datasets; returns (statistic, p)."""
+        from scipy import stats  # here, not at the top: scipy.stats is slow to import
         ea, eb = (np.hypot(*np.vstack(list(self.errors[m].values())).T) for m in (a, b))
         res = stats.wilcoxon(ea, eb)
         return float(res.statistic), float(res.pvalue)

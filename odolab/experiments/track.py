@@ -18,7 +18,6 @@ import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import stats
 
 from odolab import tracks
 from odolab._validate import check_positive_int, check_range
@@ -323,6 +322,7 @@ class TrackResult:
         Returns {(quantity, direction): (t, degrees of freedom, p)} for the
         position error magnitude and the orientation error, as the paper's Table 4.
         """
+        from scipy import stats  # here, not at the top: scipy.stats is slow to import
         out = {}
         for direction in ("cw", "ccw"):
             ea, eb = self.errors[a], self.errors[b]
