@@ -107,3 +107,28 @@ def test_importing_the_kit_leaves_scipy_stats_for_later():
     run = subprocess.run([sys.executable, "-c", "import sys, odolab; print('scipy.stats' in sys.modules)"],
                          capture_output=True, text=True, check=True)
     assert run.stdout.strip() == "False"
+
+
+def test_the_wheel_alone_gives_the_command_line_and_the_course(tmp_path):
+    """A fresh virtual environment with the wheel and no extra: the commands a teacher starts with
+    exit 0 with no traceback, the student edition included (the notebooks ship inside the package)."""
+    if not _index_reachable(tmp_path / "probe"):
+        pytest.skip("the package index is not reachable (offline): the wheel's install is checked in CI")
+    wheel = tmp_path / "wheel"
+    run = _pip("wheel", "--no-deps", "--quiet", "--wheel-dir", str(wheel), str(ROOT))
+    assert run.returncode == 0, run.stderr[-2000:]
+    env = tmp_path / "env"
+    subprocess.run([sys.executable, "-m", "venv", str(env)], check=True)
+    python = str(env / "bin" / "python")
+    install = subprocess.run([python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                              *(str(p) for p in wheel.glob("*.whl")), "-c", str(ROOT / "binder" / "constraints.txt")],
+                             capture_output=True, text=True, timeout=900, cwd=tmp_path)
+    assert install.returncode == 0, install.stderr[-3000:]
+    commands = ["odolab --version", "odolab data list", "odolab log diff/square/230620202042 --json",
+                f"odolab course student-edition {tmp_path / 'class'}", "odolab paper car --json | head -c 20"]
+    for command in commands:
+        done = subprocess.run(f"{env / 'bin'}/{command}", shell=True, capture_output=True, text=True, cwd=tmp_path,
+                              timeout=300)
+        assert done.returncode == 0 and "Traceback" not in done.stderr, (command, done.stderr[-2000:])
+    assert sorted(p.name for p in (tmp_path / "class").iterdir()) == sorted(
+        p.name for p in (ROOT / "notebooks").glob("*.ipynb"))                   # every notebook, and no guide

@@ -22,6 +22,7 @@ module needs no Jupyter package.
 from __future__ import annotations
 
 import copy
+import importlib.util
 import json
 from pathlib import Path
 
@@ -70,10 +71,15 @@ def write(notebook, path):
 
 
 def course_folder():
-    """``notebooks/`` of the source checkout this package runs from."""
-    folder = Path(__file__).resolve().parents[2] / "notebooks"
-    if not folder.is_dir():
-        raise ValueError(f"the course's notebooks are read from a source checkout: {folder} is not there")
+    """The course's notebooks: ``notebooks/`` of the source checkout this package runs from, else
+    the copy installed with the package (``odolab.course.notebooks``: the notebooks, not the guide)."""
+    checkout = Path(__file__).resolve().parents[2] / "notebooks"
+    if checkout.is_dir():
+        return checkout
+    spec = importlib.util.find_spec("odolab.course.notebooks")
+    folder = Path(next(iter(spec.submodule_search_locations))) if spec else None
+    if folder is None or not any(folder.glob("*.ipynb")):
+        raise ValueError("the course's notebooks are neither in a source checkout nor installed with the package")
     return folder
 
 
