@@ -1,5 +1,7 @@
 """The apps: a run gives a result, re-enables its button, and follows the sliders; a slider move
 previews the ideal twin's path at once, in the same figure, without running the physics."""
+import re
+
 import numpy as np
 import pytest
 
@@ -91,9 +93,9 @@ def test_a_run_redraws_the_figure_only_when_its_data_leave_the_view(monkeypatch)
     line.set_data([0.0, 3.0], [0.0, 0.5])                     # out of the view: new limits, a full draw
     live.update()
     assert len(draws) == 1 and draws[0][1] >= 3.0
-    line.set_data([0.0, 0.1], [0.0, 0.05])                    # a tenth of the view: a closer one
-    live.update()
-    assert len(draws) == 2 and draws[1][1] < 1.0
+    line.set_data([0.0, 0.1], [0.0, 0.05])                    # a tenth of the view: a closer one, down to
+    live.update()                                             # the limits set by hand, the least it shows
+    assert len(draws) == 2 and draws[1] == pytest.approx((0.0, 1.0), abs=0.01)
 
 
 def test_walk_app_previews_its_twin_and_says_what_it_cannot_walk():
@@ -103,6 +105,8 @@ def test_walk_app_previews_its_twin_and_says_what_it_cannot_walk():
     app = WalkApp(backend="image")
     log = app.run()
     assert "MBO with the nominal legs is off by" in app.status.value
+    off = float(re.search(r"off by ([\d.]+) mm", app.status.value).group(1))
+    assert off >= 1.0                               # the default walk shows what its legs do to MBO
     assert len(app._paws[0].get_offsets()) and len(app._paws[1].get_offsets())      # both pairs' footprints
     app.errors["lower"].value = 4.0                           # the preview: the twin with the new legs
     x, y = app._preview.get_data()
@@ -169,3 +173,45 @@ def test_a_full_render_asked_for_by_the_browser_shows_the_moving_artists():
     line.set_data([0, 1], [1, 0])
     live.blit()                                                 # and a blit after it still moves the data
     assert _vermillion_pixels(live.figure.canvas) > 200
+
+
+def test_the_track_apps_titles_and_labels_fit_in_its_figure():
+    """The titles and axis labels are set after the figure's first layout: every full render lays it out anew."""
+    app = TrackApp(runs=1, backend="image")
+    app.run()
+    figure = app.figure.figure
+    renderer = figure.canvas.get_renderer()
+    texts = [t for ax in figure.axes for t in (ax.title, ax.xaxis.label, ax.yaxis.label) if t.get_text()]
+    assert len(texts) >= 8
+    for text in texts:
+        box = text.get_window_extent(renderer)
+        assert figure.bbox.x0 <= box.x0 and box.x1 <= figure.bbox.x1 + 0.5, text.get_text()
+        assert figure.bbox.y0 <= box.y0 and box.y1 <= figure.bbox.y1 + 0.5, text.get_text()
+
+
+def _inside(ax, points):
+    (x0, y0), (x1, y1) = ax.viewLim.get_points()
+    return len(points) and all(x0 <= x <= x1 and y0 <= y <= y1 for x, y in points)
+
+
+def test_a_benchs_hypothesis_stays_in_view_after_a_run():
+    """The benches' line-and-spin and lap panels have a categorical x axis set by hand: a run's new
+    limits keep it, so the hypothesis's markers (and the measurements) stay where they are drawn."""
+    from odolab.course.mystery import MysteryRobot, _answers, _truth
+    from odolab.course.runner import ExperimentRunner, LapRunner
+    truth, robot = _truth(5, "diffdrive"), MysteryRobot(5)
+    nominal = robot.nominal
+    errors = {name: (getattr(truth, name) / getattr(nominal, name) - 1) * 100
+              for name in ("right_wheel_diameter", "left_wheel_diameter", "wheel_base")}
+    bench = ExperimentRunner(robot, backend="image", errors=errors)
+    bench.experiment.value = "line 1 m (3 runs)"
+    bench.run()
+    percent = bench.figure.axes[1]
+    assert percent.get_xlim() == (-0.6, 1.6) and _inside(percent, bench._predicted["line"].get_offsets())
+    car = MysteryRobot(5, "carlike")
+    answers = _answers(5, "carlike")
+    laps = LapRunner(car, backend="image", errors={k: (answers[k] - 1) * 100 for k in ("E_b", "E_d")})
+    laps.run()
+    ax = laps.figure.axes[0]
+    predicted = [c for c in ax.collections if c.get_label() == "your hypothesis"][0].get_offsets()
+    assert ax.get_xlim() == (-0.6, 1.6) and _inside(ax, predicted) and len(predicted) == 2

@@ -67,6 +67,7 @@ class LiveFigure:
             FigureCanvasAgg(self.figure)
             self.widget = w.Image(format="png")
         self.figure.canvas.mpl_connect("draw_event", self._on_full_render)
+        self._hand = None
 
     def draw(self):
         """Render everything: the still artists into a kept background, then the moving ones."""
@@ -76,8 +77,8 @@ class LiveFigure:
     def _on_full_render(self, event):
         """After every full render, ours or one a browser's view asks ipympl for (its first frame,
         a refresh, a resize): keep the still artists as the background and paint the moving ones,
-        which a full render leaves out, before the frame is sent."""
-        self.figure.set_layout_engine("none")     # the layout is found once; a blit must not move it
+        which a full render leaves out, before the frame is sent.  Every full render lays the figure
+        out anew (titles and labels set after the first one get their room); a blit never moves it."""
         self._background = event.canvas.copy_from_bbox(self.figure.bbox)
         self._paint_animated(event.renderer)      # (savefig's layout pass renders with drawing disabled)
 
@@ -87,13 +88,23 @@ class LiveFigure:
 
     def update(self):
         """Show the data artists' new values: a :meth:`blit` while every axis still frames its
-        data, else new limits for the axes that do not and a full :meth:`draw`."""
-        reframe = [ax for ax in self.axes if not _frames(ax)]
-        for ax in reframe:
+        data, else new limits for the axes that do not and a full :meth:`draw`.  A direction whose
+        limits were set by hand (its autoscale off: a categorical axis, say) keeps them as the
+        least it shows, widened only as far as the data need."""
+        if self._hand is None:                    # the hand-set limits, as the app first drew them
+            self._hand = [(None if ax.get_autoscalex_on() else ax.get_xlim(),
+                           None if ax.get_autoscaley_on() else ax.get_ylim()) for ax in self.axes]
+        reframe = [(ax, hand) for ax, hand in zip(self.axes, self._hand) if not _frames(ax)]
+        for ax, (hand_x, hand_y) in reframe:
             ax.relim(visible_only=True)
             for points in _collection_points(ax):
                 ax.update_datalim(points)
-            ax.autoscale()                        # the data's limits, even where limits were set by hand
+            ax.autoscale_view(scalex=hand_x is None, scaley=hand_y is None)
+            for axis, (lo, hi), least in (("x", ax.dataLim.intervalx, hand_x), ("y", ax.dataLim.intervaly, hand_y)):
+                if least is not None:
+                    pad = 0.05 * (hi - lo) if np.isfinite([lo, hi]).all() else 0.0
+                    lo, hi = (lo - pad, hi + pad) if pad else least
+                    getattr(ax, f"set_{axis}lim")(min(least[0], lo), max(least[1], hi))
         self.draw() if reframe else self.blit()
 
     def blit(self):

@@ -463,7 +463,7 @@ class WalkApp(_App):
                             ("x", "forward (mm/s)", 200.0, -250.0, 300.0, 10.0),
                             ("y", "sideways (mm/s)", 0.0, -200.0, 200.0, 10.0),
                             ("theta", "turn (°/s)", 0.0, -180.0, 180.0, 10.0),
-                            ("duration", "for (s)", 1.0, 0.5, 5.0, 0.25))}
+                            ("duration", "for (s)", 2.0, 0.5, 5.0, 0.25))}   # 1 s is mostly the ramp
         self.floor = w.Dropdown(options=list(qx.FLOORS), description="floor", style=_STYLE, layout=_LAYOUT)
         self._angles = {}
         figure = LiveFigure(figsize=(6.0, 4.5), backend=backend)
@@ -524,10 +524,10 @@ class WalkApp(_App):
         points, pair = qx.footprints(log, self.setup())
         for k, paws in enumerate(self._paws):
             paws.set_offsets(points[pair == k])
-        miss = odometry[-1] - log.true
-        return (f"walked {np.hypot(*log.true[:2]) * 1000:.0f} mm, turned {np.degrees(log.true[2]):+.1f}°; "
-                f"MBO with the nominal legs is off by {np.hypot(*miss[:2]) * 1000:.0f} mm and "
-                f"{np.degrees(miss[2]):+.1f}°")
+        miss, walked = odometry[-1] - log.true, np.hypot(*log.true[:2])
+        return (f"walked {walked * 1000:.0f} mm, turned {np.degrees(log.true[2]):+.1f}°; "
+                f"MBO with the nominal legs is off by {np.hypot(*miss[:2]) * 1000:.1f} mm "
+                f"({np.hypot(*miss[:2]) / max(walked, 1e-9):.1%} of the walk) and {np.degrees(miss[2]):+.1f}°")
 
 
 def _degree_slider(description, value, limit=6.0):
