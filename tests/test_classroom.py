@@ -3,9 +3,11 @@
 `odolab course nbgrader` writes the course; nbgrader's own commands then release every
 assignment, autograde the submissions (each in a fresh kernel), write the feedback and
 export the grades.  The students: one who hands in the full edition (every answer right),
-one who hands in the release untouched, and on lab 01 and 02 the typical wrong answers:
-a flipped sign, degrees for radians, a first-order correction, and functions that call the
-kit's own solution.  The test reports its own time.
+one who hands in the release untouched, and on labs 01-03 the typical wrong answers:
+a flipped sign, the wrong wheel, a first-order correction, small-angle where the exact method is
+needed, and functions that call the kit's own solution; on the capstone, one who hands in the
+truth without experiments and one whose notebook edits a reading of its robot's log.  The test
+reports its own time.
 """
 import csv
 import json
@@ -70,6 +72,7 @@ WRONG = {   # (assignment, grade_id): learner cell source of a typical wrong ans
     dx, dtheta = (d_r + d_l) / 2, (d_l - d_r) / wheel_base
     return x + dx * np.cos(theta + dtheta / 2), y + dx * np.sin(theta + dtheta / 2), theta + dtheta''',
              ("01_odometry_basics", "exercise_3"): 'answer = "left"',
+             ("03_car_on_the_track", "exercise_4"): 'answer = "small_angle"    # small-angle for exact',
              ("02_line_and_spin", "exercise_3"): '''def corrections(sf, wheel_base, line_error, spin_error):
     return sf * (1 - line_error), wheel_base * (1 + spin_error)       # first order'''},
     "kit_call": {("01_odometry_basics", "exercise_2"): '''from odolab.kinematics import odometry
