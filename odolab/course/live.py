@@ -81,6 +81,7 @@ class LiveFigure:
         out anew (titles and labels set after the first one get their room); a blit never moves it."""
         self._background = event.canvas.copy_from_bbox(self.figure.bbox)
         self._paint_animated(event.renderer)      # (savefig's layout pass renders with drawing disabled)
+        self._whole_frame()
 
     def _paint_animated(self, renderer):
         for artist in self.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
@@ -113,8 +114,16 @@ class LiveFigure:
         canvas.restore_region(self._background)
         self._paint_animated(canvas.get_renderer())
         if self.backend == "ipympl":
-            canvas.blit(self.figure.bbox)         # the canvas widget sends the changed pixels
+            self._whole_frame()
+            canvas.blit(self.figure.bbox)         # the canvas widget sends the frame
         self._show()
+
+    def _whole_frame(self):
+        """Have ipympl send the next frame whole, not as a diff over the last one: the browser
+        drops a frame that a newer one replaces before it has loaded, and a dropped diff would
+        leave stale pixels (seen: a bench's markers a third drawn after Run All on a busy machine)."""
+        if self.backend == "ipympl":
+            self.figure.canvas._force_full = True     # matplotlib's WebAgg flag for a full frame
 
     def _show(self):
         """Give the widget the frame just rendered (ipympl's canvas has sent it already)."""
