@@ -15,14 +15,16 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
+
 from odolab import tracks
 from odolab.drive import drive
 from odolab.errors import DiffDriveErrors
 from odolab.experiments import quadruped as quad
 from odolab.experiments.diffdrive import line_spin_protocol
-from odolab.experiments.track import DT, track_protocol, track_runs
+from odolab.experiments.track import DT, estimate_spread, track_protocol, track_runs
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
-from odolab.physics.world import World
+from odolab.physics.world import World, refined
 from odolab.robots.carlike import CarLikeRobot
 from odolab.robots.computer import CONTROL_PERIOD
 from odolab.robots.diffdrive import DiffDriveRobot
@@ -86,6 +88,44 @@ def _quadruped_steps():
         Quadruped(world, position=(20.0 * i, 0.0))
     bare = _bare_pymunk(world, steps)
     return len(logs) * steps / seconds, len(logs) * steps / bare
+
+
+CONVERGENCE_BOUNDS = {"track_exact_E_b": 1e-4, "track_paper_E_b": 1e-4, "track_paper_E_d": 1e-4,
+                      "spin_wheel_base_mm": 0.05, "quadruped_mbo_over_direct": 0.05}
+"""How far each published figure may move when the solver sweeps 8× and the step is halved."""
+
+
+def convergence_figures(runs=30, generations=15):
+    """The published figures the convergence check follows, with the worlds made now.
+
+    The track's are noiseless laps at the paper's errors: with noise, a lap ends a segment on a
+    control cycle and an encoder count, so a finer solver redraws those discrete events and the
+    30 + 30 laps' estimates move as much as another seed would (see ``noisy`` in :func:`convergence`).
+    """
+    track = track_protocol(runs=1, noise="none")
+    spin = line_spin_protocol(DiffDriveErrors(0.01, 0.01, -0.0084).apply(DiffDriveGeometry()))
+    quadruped = quad.quadruped_protocol(maxiter=generations, popsize=6)
+    return {"track_exact_E_b": track.calibrations["exact"].E_b, "track_paper_E_b": track.calibrations["paper"].E_b,
+            "track_paper_E_d": track.calibrations["paper"].E_d,
+            "spin_wheel_base_mm": spin.calibrated.wheel_base * 1000,
+            "quadruped_mbo_over_direct": quadruped.mbo_over_direct}
+
+
+def convergence(runs=30, generations=15):
+    """Each figure's absolute shift between the default numerics and 8× sweeps with half the step
+    (:func:`odolab.physics.world.refined`), and the seconds each setting took."""
+    default, default_s = _timed(convergence_figures, runs, generations)
+    noisy = track_protocol(runs=runs)
+    with refined(step=0.5, sweeps=8):
+        fine, fine_s = _timed(convergence_figures, runs, generations)
+        noisy_fine = track_protocol(runs=runs)
+    single = estimate_spread(noisy.runs, CarGeometry(), noisy.straight, noisy.radius, laps=(1,))[1][0]
+    noisy_shift = abs(noisy_fine.calibrations["exact"].E_b - noisy.calibrations["exact"].E_b)
+    return {"shift": {name: abs(fine[name] - default[name]) for name in default},
+            "bound": CONVERGENCE_BOUNDS, "default": default, "refined": fine,
+            "default_s": default_s, "refined_s": fine_s,
+            "noisy": {"track_exact_E_b_shift": noisy_shift,
+                      "track_exact_E_b_standard_error": float(single.std(ddof=1) / np.sqrt(len(single)))}}
 
 
 def _widget_interaction():
@@ -182,6 +222,7 @@ def run(runs=30, generations=60, notebooks=True):
     q_rate, q_bare = part("quadruped_steps", _quadruped_steps) or (None, None)
     quadruped = part("quadruped_protocol", _timed, quad.quadruped_protocol, maxiter=generations)
     preview, widget_run = part("live_apps", _live_apps) or ({}, {})
+    converged = part("convergence", convergence, runs, generations)
     rates = {"diffdrive": dd_rate, "carlike": car_rate, "quadruped": q_rate}
     bares = {"diffdrive": dd_bare, "carlike": car_bare, "quadruped": q_bare}
     figures = {
@@ -198,6 +239,7 @@ def run(runs=30, generations=60, notebooks=True):
         "robot_steps_per_s": rates,
         "bare_pymunk_steps_per_s": bares,
         "over_bare_pymunk": {name: _ratio(bares[name], rates[name]) for name in rates},
+        "convergence": converged,
     }
     if notebooks:
         folder = Path(__file__).resolve().parents[1] / "notebooks"
@@ -228,6 +270,22 @@ def format_report(figures):
           f"a physics run {figures['widget_run_s'][name]:.2f} s" for name in figures["widget_preview_s"]),
         *(f"{name:9} {_f(rs[name], '10.0f')} robot-steps/s; bare pymunk {_f(bare[name], '10.0f')}/s "
           f"(simulation is {_f(over[name], '.1f', '×')} slower than stepping the same bodies)" for name in rs),
+        *_convergence_lines(figures.get("convergence")),
         *(f"notebook {name}: {_f(seconds, '.1f', ' s')}" for name, seconds in figures.get("notebook_s", {}).items()),
         *(f"FAILED {name}: {error}" for name, error in figures["errors"].items()),
     ])
+
+
+def _convergence_lines(converged):
+    """The convergence check as lines: each figure's shift under 8× sweeps and half the step, and its bound."""
+    if converged is None:
+        return ["convergence: failed"]
+    lines = [f"convergence (8x sweeps, half the step; {converged['refined_s'] / converged['default_s']:.1f}x "
+             f"the time):"]
+    for name, shift in converged["shift"].items():
+        bound = converged["bound"][name]
+        lines.append(f"  {name:26} moves {shift:.2g} (bound {bound:g}){'' if shift <= bound else '  OVER'}")
+    noisy = converged["noisy"]
+    lines.append(f"  with noise, 30 + 30 laps: exact E_b moves {noisy['track_exact_E_b_shift']:.2g}, "
+                 f"its standard error {noisy['track_exact_E_b_standard_error']:.2g}")
+    return lines

@@ -25,6 +25,7 @@ from odolab.course import classroom, editions, tables
 from odolab.experiments import line_spin_protocol, umbmark_experiment
 from odolab.experiments import recorded as recorded_experiments
 from odolab.experiments.quadruped import FLOORS, WalkSetup, quadruped_protocol
+from odolab.experiments.seeds import seed_study
 from odolab.experiments.track import track_protocol
 from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
 from odolab.recordings import datasets
@@ -176,8 +177,7 @@ def _track(args):
     tests = {}
     for a, b in (("small_angle", "paper"), ("exact", "paper")):
         try:
-            tests[f"{a}_vs_{b}"] = {f"{q}_{d}": {"t": t, "df": df, "p": pv}
-                                    for (q, d), (t, df, pv) in result.t_tests(a, b).items()}
+            tests[f"{a}_vs_{b}"] = {f"{q}_{d}": test._asdict() for (q, d), test in result.t_tests(a, b).items()}
         except ValueError as why:
             tests[f"{a}_vs_{b}"] = {"skipped": str(why)}
     summary = {"truth": result.truth, "track": {"straight_m": result.straight, "radius_m": result.radius},
@@ -201,13 +201,35 @@ def _case_json(case):
 
 
 def _quadruped(args):
-    setup = WalkSetup(floor=args.floor_mu if args.floor_mu is not None else args.floor)
+    setup = WalkSetup(floor=args.floor_mu if args.floor_mu is not None else args.floor, backlash=args.backlash,
+                      knee_twist=args.knee_twist)
+    if args.seeds > 1:
+        return _quadruped_seeds(args, setup)
     result = quadruped_protocol(setup, seed=args.seed, maxiter=args.generations, progress=_progress(args))
+    summary = _quadruped_json(result, args.seed)
+    if args.json:
+        return summary
+    return tables.format_quadruped(result) + f"\n\n{result.elapsed_s:.1f} s"
+
+
+def _quadruped_seeds(args, setup):
+    study = seed_study(setup, seed=args.seed, seeds=args.seeds, maxiter=args.generations, progress=_progress(args))
+    figures = study.to_dict()
+    if not args.json:
+        return tables.format_seed_study(figures)
+    return {"per_seed": [{**_quadruped_json(r, s), "ratios": ratios}
+                         for s, r, ratios in zip(study.seeds, study.results, figures["per_seed"])],
+            "summary": {key: figures[key] for key in ("seeds", "generations", "summary", "paired_tests")}}
+
+
+def _quadruped_json(result, seed):
+    """One protocol's figures, as ``odolab quadruped --json`` gives them."""
+    setup = result.setup
     table2 = [c for c in result.cases if c.name.startswith("{")]
     table3 = [c for c in result.cases if not c.name.startswith("{")]
-    summary = {
+    return {
         "units": "displacements (x mm, y mm, θ degrees) in the start frame; errors against the truth",
-        "floor_mu": setup.mu, "seed": args.seed,
+        "floor_mu": setup.mu, "backlash_rad": setup.backlash, "knee_twist_rad": setup.knee_twist, "seed": seed,
         "training_samples": [{"name": log.name, "measured": [float(v) for v in to_paper_units(log.measured)]}
                              for log in result.training],
         "experiment1": [_case_json(c) for c in table2],
@@ -218,9 +240,6 @@ def _quadruped(args):
         "fitness_mm2": {"nominal": result.fit.nominal_fitness, "fitted": result.fit.fitness},
         "elapsed_s": result.elapsed_s,
     }
-    if args.json:
-        return summary
-    return tables.format_quadruped(result) + f"\n\n{result.elapsed_s:.1f} s"
 
 
 def _paper_car(args):
@@ -412,7 +431,8 @@ def build_parser():
     tr.add_argument("--true-ed", type=_number(0.8, 1.2, ""), default=1.0426, metavar="Y",
                     help="true D_R / D_L (default: the paper's 1.0426)")
     tr.add_argument("--straight-m", type=_number(0.0, 50.0, "m"), default=1.5, metavar="L")
-    tr.add_argument("--radius-m", type=_number(0.2, 50.0, "m"), default=0.75, metavar="R")
+    tr.add_argument("--radius-m", type=_number(0.2, 50.0, "m"), default=0.75, metavar="R",
+                    help="the bends' radius; at least what the steering reaches (0.64 m for the paper's car)")
     tr.add_argument("--runs", type=_count(1, 200), default=30, metavar="N", help="runs per direction")
     tr.add_argument("--speed-mps", type=_number(0.1, 5.0, "m/s"), default=1.0, metavar="V")
     tr.add_argument("--noise", choices=("none", "default"), default="default")
@@ -449,7 +469,14 @@ def build_parser():
                     help="friction coefficient of the floor (overrides --floor)")
     qd.add_argument("--generations", type=_count(1, 1000), default=60, metavar="G",
                     help="generations of the evolutionary search (default 60)")
+    qd.add_argument("--backlash", type=_number(0.0, 0.1, "rad"), default=WalkSetup.backlash, metavar="RAD",
+                    help="each joint gearbox's play, which MBO's leg model lacks (0: none)")
+    qd.add_argument("--knee-twist", type=_number(-0.3, 0.3, "rad"), default=WalkSetup.knee_twist, metavar="RAD",
+                    help="each knee axis's twist about its upper leg, which MBO's leg model lacks (0: none)")
     qd.add_argument("--seed", type=_count(0, 2**32 - 1), default=0, metavar="S")
+    qd.add_argument("--seeds", type=_count(1, 100), default=1, metavar="N",
+                    help="run the protocol for N seeds from --seed: each ratio per seed, its median and range, "
+                         "and a Wilcoxon test per walk group")
     qd.add_argument("--json", action="store_true")
     qd.set_defaults(run=_quadruped)
     _with_defaults(parser)

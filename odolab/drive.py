@@ -61,10 +61,11 @@ class _Programs:
         """(K, segments): how far the motion goes on after each segment without a stop (m or rad):
         the following segments of the same kind and direction (a track's straights and arcs)."""
         run_out = np.zeros_like(self.amount)
+        self.goes_on = np.zeros(self.amount.shape, dtype=bool)
         for j in range(self.amount.shape[1] - 2, -1, -1):
-            goes_on = ((self.kind[:, j + 1] == self.kind[:, j]) & (self.kind[:, j] != PAUSE)
-                       & (self.sign[:, j + 1] == self.sign[:, j]))
-            run_out[:, j] = np.where(goes_on, np.abs(self.amount[:, j + 1]) + run_out[:, j + 1], 0.0)
+            self.goes_on[:, j] = ((self.kind[:, j + 1] == self.kind[:, j]) & (self.kind[:, j] != PAUSE)
+                                  & (self.sign[:, j + 1] == self.sign[:, j]))
+            run_out[:, j] = np.where(self.goes_on[:, j], np.abs(self.amount[:, j + 1]) + run_out[:, j + 1], 0.0)
         return run_out
 
     def _select(self):
@@ -83,17 +84,22 @@ class _Programs:
         remaining = amount - sign * self.done
         finished = (remaining <= 0.0) & (self.seg < self.length)
         if finished.any():
+            # what the last cycle went past the end counts toward the next segment where the motion
+            # goes on (a track's straights and arcs), so the segments' lengths add up to the program's
+            overshoot = np.where(finished & self.goes_on[self.k, self.seg], -remaining, 0.0)
             self.seg += finished
-            self.done[finished] = 0.0
             self._select()
-            remaining = np.where(finished, self.now[1], remaining)
+            self.done[finished] = self.now[2][finished] * overshoot[finished]
+            remaining = np.where(finished, self.now[1] - overshoot, remaining)
         self.remaining = remaining
 
     def current(self):
         """kind, the odometric amount still to go before the robot must stand still (this
-        segment's and the run-out after it), sign, top speed and curvature of every robot."""
+        segment's and the run-out after it), sign, top speed and curvature of every robot, and
+        what lies ahead: the odometric amount left of this segment and the next one's curvature."""
         kind, _, sign, speed, curvature, run_out = self.now
-        return kind, self.remaining + run_out, sign, speed, curvature
+        following = self.curvature[self.k, np.minimum(self.seg + 1, self.curvature.shape[1] - 1)]
+        return kind, self.remaining + run_out, sign, speed, curvature, (self.remaining, following)
 
 
 def drive(robots, programs, *, increments_per_rev, progress=False, **computer_options):

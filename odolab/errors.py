@@ -52,11 +52,14 @@ class FloorNoise:
     wheel's effective rolling radius over the floor (dust, seams, unevenness: a fixed
     random field with correlation length ``texture_length`` m, drawn from the seed), in
     [0, 0.02].  The texture makes repeated runs differ: each meets another part of the floor.
+    The default 0.003, with :class:`MeasurementNoise`'s defaults, makes each of the line and
+    spin tests scatter like the TwinCAT paper's Tables 1–5, within a factor of 2
+    (:func:`odolab.experiments.scatter`, notebook 02).
     """
 
     roughness: float = 0.0
     mu: float = 0.8
-    texture: float = 0.005
+    texture: float = 0.003
     texture_length: float = 0.05
 
 
@@ -69,12 +72,14 @@ class MeasurementNoise:
     ``ruler_sigma`` (m) is the standard deviation of locating a line end,
     ``ruler_resolution`` (m) the ruler's graduation (0.5 mm in the paper);
     ``protractor_sigma`` (rad) the standard deviation of reading the angle
-    between two drawn lines, ``protractor_resolution`` (rad) its graduation.
+    between two drawn lines, ``protractor_resolution`` (rad) its graduation.  The defaults
+    (0.25 mm per end, 0.5 mm graduation; 0.57°, 0.1° graduation) are chosen with the floor's
+    texture so that the tests scatter like the paper's (see :class:`FloorNoise`).
     """
 
-    ruler_sigma: float = 0.00015
+    ruler_sigma: float = 0.00025
     ruler_resolution: float = 0.0005
-    protractor_sigma: float = 0.004
+    protractor_sigma: float = 0.01
     protractor_resolution: float = 0.0017453292519943296
 
 

@@ -209,35 +209,43 @@ for _i, _live in enumerate(o for o in _gc.get_objects() if type(o) is _LiveFigur
 """
 
 
-def _kernel_frames(url, token, runtime):
-    """``[(full, still), …]`` for every live figure in the notebook's kernel: its figure with the
-    data artists' present values, and its still background without them (RGB arrays).  The kernel is asked
-    through its connection file, and sends nothing to the browser."""
-    import tempfile
+class Kernel:
+    """The notebook's kernel, asked through its connection file; it sends nothing to the browser."""
 
-    import numpy as np
-    from jupyter_client import BlockingKernelClient
-    (session,) = json.load(urllib.request.urlopen(f"{url}/api/sessions?token={token}"))
-    client = BlockingKernelClient(connection_file=str(runtime / f"kernel-{session['kernel']['id']}.json"))
-    client.load_connection_file()
-    client.start_channels()
-    folder = tempfile.mkdtemp()
-    try:
-        reply = client.execute_interactive(_KERNEL_FRAMES.replace("{folder}", folder), timeout=60,
-                                           output_hook=lambda msg: None)
+    def __init__(self, url, token, runtime):
+        from jupyter_client import BlockingKernelClient
+        (session,) = json.load(urllib.request.urlopen(f"{url}/api/sessions?token={token}"))
+        self.client = BlockingKernelClient(connection_file=str(runtime / f"kernel-{session['kernel']['id']}.json"))
+        self.client.load_connection_file()
+        self.client.start_channels()
+
+    def frames(self):
+        """``[(full, still), …]`` for every live figure: its figure with the data artists' present
+        values, and its still background without them (RGB arrays)."""
+        import tempfile
+
+        import numpy as np
+        folder = tempfile.mkdtemp()
+        reply = self.client.execute_interactive(_KERNEL_FRAMES.replace("{folder}", folder), timeout=60,
+                                                output_hook=lambda msg: None)
         assert reply["content"]["status"] == "ok", reply["content"]
-    finally:
-        client.stop_channels()
-    count = len(list(Path(folder).glob("*_full.npy")))
-    return [tuple(np.load(Path(folder) / f"{i}_{kind}.npy") for kind in ("full", "still")) for i in range(count)]
+        count = len(list(Path(folder).glob("*_full.npy")))
+        frames = [tuple(np.load(Path(folder) / f"{i}_{kind}.npy") for kind in ("full", "still")) for i in range(count)]
+        shutil.rmtree(folder)
+        return frames
+
+    def close(self):
+        self.client.stop_channels()
 
 
 _CANVAS_JS = "el => { const c = el.querySelector('canvas'); return c ? c.toDataURL('image/png') : null; }"
 
 
-def _assert_shows_its_data(app, frames, name, timeout_s=10.0):
+def _assert_shows_its_data(app, kernel, name, timeout_s=10.0):
     """Within ``timeout_s`` of Run All and with no click, the app's canvas shows its kernel's figure:
-    where the data artists change the still background, the screen has the data's pixels."""
+    where the data artists change the still background, the screen has the data's pixels.  The
+    kernel is asked again on every look (a frame it renders late, for a view that came up after
+    the run, is what the screen must then show)."""
     import base64
     import io
 
@@ -245,6 +253,7 @@ def _assert_shows_its_data(app, frames, name, timeout_s=10.0):
     from PIL import Image
     deadline, best = time.monotonic() + timeout_s, None
     while time.monotonic() < deadline:
+        frames = kernel.frames()
         url = app.element.evaluate(_CANVAS_JS)
         assert url, f"{name}: the app's figure is not an ipympl canvas on the page"
         screen = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"), int)
@@ -257,7 +266,10 @@ def _assert_shows_its_data(app, frames, name, timeout_s=10.0):
             scores.append((like_data[data].mean() if data.any() else 1.0, int(data.sum()), like_data.mean()))
         best = max(scores, default=None)
         if os.environ.get("ODOLAB_SCREENSHOTS"):                                # a folder: look at them
-            Image.fromarray(screen.astype(np.uint8)).save(Path(os.environ["ODOLAB_SCREENSHOTS"]) / f"{name}.png")
+            folder = Path(os.environ["ODOLAB_SCREENSHOTS"])
+            Image.fromarray(screen.astype(np.uint8)).save(folder / f"{name}.png")
+            for i, (full, _) in enumerate(frames):                              # and what the kernel drew
+                Image.fromarray(full.astype(np.uint8)).save(folder / f"{name}_kernel_{i}.png")
         if best and best[0] >= 0.9 and best[2] >= 0.98:
             return
         app.page.wait_for_timeout(250)
@@ -311,7 +323,11 @@ def test_every_labs_app_previews_a_slider_move_without_run(lab, page, notebook, 
     url, token, runtime = lab
     _open_and_run_all(page, url, token, notebook)
     app = App(page, slider)
-    _assert_shows_its_data(app, _kernel_frames(url, token, runtime), notebook)
+    kernel = Kernel(url, token, runtime)
+    try:
+        _assert_shows_its_data(app, kernel, notebook)
+    finally:
+        kernel.close()
     if notebook.startswith("06"):                  # the runner shows nothing to fit before an experiment
         app.click_run()
         app.wait_for_run(0)
@@ -350,7 +366,11 @@ def test_track_notebook_runs_and_its_slider_changes_the_result(lab, page, record
     _open_and_run_all(page, url, token, "03_car_on_the_track.ipynb")
     app = App(page, "tread (%)")
     app.wait_for_run(0)
-    _assert_shows_its_data(app, _kernel_frames(url, token, runtime), "03")
+    kernel = Kernel(url, token, runtime)
+    try:
+        _assert_shows_its_data(app, kernel, "03")
+    finally:
+        kernel.close()
     before_table, before_run, before_figure = _app_table(page), app.run_number(), app.settled_figure()
     assert before_figure, "the app's figure is not on the page"
     app.handle.focus()

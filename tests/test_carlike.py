@@ -1,13 +1,19 @@
 """The car-like lab: physics, steering calibration, and the four calibration methods."""
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy import stats
 
 from odolab import tracks
 from odolab.calibration import carlike as cal
+from odolab.calibration.carlike import PAPER_TABLE4, paper_lap_scatter
+from odolab.course import tables
 from odolab.drive import drive
 from odolab.experiments.track import (
+    PairedTest,
     calibrate_all,
     no_slip_lap,
     pose_errors,
@@ -32,7 +38,7 @@ def _calibrate(E_b, E_d, straight, radius, noise="none", runs=1, seed=0, speed=1
 
 
 @settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.floats(0.95, 1.05), st.floats(0.95, 1.05), st.floats(0.0, 3.0), st.floats(0.5, 1.5))
+@given(st.floats(0.95, 1.05), st.floats(0.95, 1.05), st.floats(0.0, 3.0), st.floats(0.65, 1.5))   # ρ the car reaches
 def test_exact_recovers_any_error_on_any_track(E_b, E_d, straight, radius):
     _, methods = _calibrate(E_b, E_d, straight, radius)
     assert methods["exact"].E_b == pytest.approx(E_b, abs=1e-3)
@@ -74,8 +80,15 @@ def test_paper_errors_default_noise_rank_like_table3():
     ci = r.calibrations["least_squares"].details["ci95"]
     assert ci["E_b"][0] < r.calibrations["least_squares"].E_b < ci["E_b"][1]
     tests = r.t_tests("small_angle", "paper")
-    assert all(df == 29 for _, df, _ in tests.values())
-    assert tests[("orientation", "cw")][2] < 0.05
+    assert all(test.df == 29 and test.low <= test.mean <= test.high for test in tests.values())
+    for test in tests.values():                    # the laps' s.d. is the one behind the interval and t
+        assert (test.high - test.low) / 2 == pytest.approx(stats.t.ppf(0.975, 29) * test.sd / np.sqrt(30))
+        if test.t is not None:
+            assert test.t == pytest.approx(test.mean / (test.sd / np.sqrt(30)))
+    cw = tests[("orientation", "cw")]
+    assert cw.high < 0 or cw.low > 0                                   # the methods differ, CW
+    if cw.t is None:                       # no t-test on a scatter the Stargazer misses: a narrow interval
+        assert np.degrees(cw.high - cw.low) < 0.5
     assert len(r.fresh) == len(r.runs) and r.fresh[0].log.pose[0, 0] != r.runs[0].log.pose[0, 0]
 
 
@@ -181,12 +194,15 @@ def test_fig10_draws_truth_and_odometry_in_the_same_frame(direction):
 
 
 def test_laps_end_at_the_line_and_the_papers_equations_hold_on_its_track():
-    """Noise off, S = 2ρ: the car stops within 5 cm of the start line (it brakes on its odometry),
-    Eqs. (8)–(9) recover E_d to 5e-4 and E_b to 1e-3, and a noiseless gyro calibrates E_b to 1e-3."""
+    """Noise off, S = 2ρ: the car stops within 6 cm of the start line (it brakes on its odometry;
+    the segments' last control cycles and the braking after the lap drive it a little long),
+    Eqs. (8)–(9) recover E_b and E_d to 3e-4, the exact inversion to 1e-4, and a noiseless gyro
+    calibrates E_b to 1e-3."""
     r = track_protocol(noise="none", runs=1)
-    assert all(abs(r.lap_end_offset(d)) < 0.05 for d in ("cw", "ccw"))
-    assert abs(r.calibrations["paper"].E_d - r.truth["E_d"]) < 5e-4
-    assert abs(r.calibrations["paper"].E_b - r.truth["E_b"]) < 1e-3
+    assert all(abs(r.lap_end_offset(d)) < 0.06 for d in ("cw", "ccw"))
+    for quantity in ("E_b", "E_d"):
+        assert abs(getattr(r.calibrations["paper"], quantity) - r.truth[quantity]) < 3e-4
+        assert abs(getattr(r.calibrations["exact"], quantity) - r.truth[quantity]) < 1e-4
     assert abs(r.calibrations["gyro_exact"].E_b - r.truth["E_b"]) < 1e-3
 
 
@@ -197,28 +213,44 @@ def test_a_noiseless_gyro_integrates_the_true_heading():
         assert true_turn(lap, "gyro") == pytest.approx(heading[-1] - heading[0], abs=1e-9)
 
 
-@pytest.mark.parametrize(("tread", "right", "left", "offset_deg", "speed"),
-                         [(0.0, 0.0, 0.0, 0.0, 1.0), (3.5, 2.1, -2.1, 0.0, 1.0), (-2.0, 1.0, -1.0, 1.5, 2.0),
-                          (6.0, -4.0, 4.0, -3.0, 0.3)])
-def test_the_segment_by_segment_lap_follows_the_ideal_twin(tread, right, left, offset_deg, speed):
+def _preview_misses(tread, right, left, offset_deg, speed):
+    """Per direction, how far the segment-by-segment lap is from the ideal twin's: the largest
+    distance of the twin's path from it, the distance of the two ends (m), and of the end headings (rad)."""
     n = CarGeometry()
     true = CarGeometry(n.wheelbase, n.tread * (1 + tread / 100), n.right_wheel_diameter * (1 + right / 100),
                        n.left_wheel_diameter * (1 + left / 100))
     steering = Steering(offset=np.radians(offset_deg))
-    (_, nominal_lap) = track_runs(n, runs=1, speed=speed, noise="none", model="kinematic")
-    overruns = segment_overruns(nominal_lap)
-    assert np.all((overruns >= 0) & (overruns < 0.05))                 # a cycle's travel, and the braking
-    for direction, twin in zip(("cw", "ccw"), track_runs(true, steering=steering, belief=Steering(), runs=1,
-                                                         speed=speed, noise="none", model="kinematic")):
-        path = no_slip_lap(true, steering=steering, belief=Steering(), direction=direction, overruns=overruns,
-                           step=0.002)
+    nominal_laps = track_runs(n, runs=1, speed=speed, noise="none", model="kinematic")
+    misses = []
+    for nominal_lap, twin in zip(nominal_laps, track_runs(true, steering=steering, belief=Steering(), runs=1,
+                                                          speed=speed, noise="none", model="kinematic")):
+        overruns = segment_overruns(nominal_lap)          # each way's own: its encoders' phases differ
+        assert np.all(np.abs(overruns) < 0.05 * max(1.0, speed))   # a cycle's travel (carried on), the braking
+        path = no_slip_lap(true, steering=steering, belief=Steering(), direction=twin.direction, overruns=overruns,
+                           step=0.002, speed=speed)
         truth = twin.log.pose - twin.origin
         nearest = np.min(np.hypot(*(truth[:, None, :2] - path[None, :, :2]).transpose(2, 0, 1)), axis=1)
-        assert nearest.max() < 0.01                                     # every twin pose within 10 mm
-        assert np.hypot(*(truth[-1, :2] - path[-1, :2])) < 0.01, direction
-        assert abs(truth[-1, 2] - path[-1, 2]) < 0.005
-    if tread == 0.0:                                                   # without overruns: the commanded lap
-        assert np.allclose(no_slip_lap(n)[-1], [0.0, 0.0, 2 * np.pi], atol=1e-9)
+        misses.append((nearest.max(), np.hypot(*(truth[-1, :2] - path[-1, :2])), abs(truth[-1, 2] - path[-1, 2])))
+    return misses
+
+
+@pytest.mark.parametrize(("tread", "right", "left", "offset_deg", "speed"),
+                         [(0.0, 0.0, 0.0, 0.0, 1.0), (3.5, 2.1, -2.1, 0.0, 1.0), (-2.0, 1.0, -1.0, 1.5, 2.0),
+                          (6.0, -4.0, 4.0, -3.0, 0.3)])
+def test_the_segment_by_segment_lap_follows_the_ideal_twin(tread, right, left, offset_deg, speed):
+    bound = 0.03 if speed <= 1.0 else 0.06                 # 30 mm and 2° up to 1 m/s, 60 mm and 4° at 2 m/s
+    for largest, end, heading in _preview_misses(tread, right, left, offset_deg, speed):
+        assert largest < bound and end < bound and heading < (0.04 if speed <= 1.0 else 0.07)
+    if tread == 0.0:                                   # without overruns: the commanded lap, corners rounded
+        assert np.allclose(no_slip_lap(CarGeometry())[-1], [0.0, 0.0, 2 * np.pi], atol=0.03)
+
+
+@pytest.mark.parametrize("corner", list(itertools.product((-6, 6), (-4, 4), (-4, 4), (-3, 3))), ids=str)
+def test_the_preview_meets_its_stated_accuracy_at_the_sliders_corners_and_top_speed(corner):
+    """What no_slip_lap's docstring states at 3.5 m/s, its worst speed: its path within 0.17 m of the
+    twin's, its end within 0.19 m."""
+    for largest, end, _ in _preview_misses(*corner, 3.5):
+        assert largest < 0.17 and end < 0.19
 
 
 def test_laps_and_fresh_laps_can_share_one_world():
@@ -229,3 +261,35 @@ def test_laps_and_fresh_laps_can_share_one_world():
     assert abs(result.calibrations["exact"].E_b - result.truth["E_b"]) < 3e-3
     with pytest.raises(ValueError, match="runs"):
         track_protocol(runs=251, one_world=True)
+
+
+def test_table4_and_table3_give_the_laps_scatter_the_paired_t_implies():
+    implied = paper_lap_scatter()
+    for (quantity, direction), t in PAPER_TABLE4.items():
+        mean, low, high = implied[quantity, direction]
+        assert np.sign(mean) in (0, np.sign(t)) and 0 <= low < high
+        if mean != 0:                              # t = d̄ / (s_d / √30) at either end of Table 3's rounding
+            step = 0.01 if quantity == "position" else 0.1
+            assert abs(mean) - step == pytest.approx(abs(t) * low / np.sqrt(30))
+            assert abs(mean) + step == pytest.approx(abs(t) * high / np.sqrt(30))
+    assert implied["orientation", "cw"][1] / implied["orientation", "ccw"][2] > 20      # the paper's asymmetry
+
+
+def test_the_lap_scatter_table_gives_the_kits_figures_beside_the_papers():
+    tests = {key: PairedTest(None, 29, None, 0.0, -0.1, 0.1, sd) for key, sd in
+             ((("position", "cw"), 0.019), (("position", "ccw"), 0.003),
+              (("orientation", "cw"), np.radians(0.2)), (("orientation", "ccw"), np.radians(0.18)))}
+    text = tables.format_lap_scatter({"kit": tests}, paper_lap_scatter())
+    rows = {tuple(line.split()[:2]): line for line in text.splitlines()[2:]}
+    assert "19 mm" in rows["position", "CW"] and "99–106 mm" in rows["position", "CW"]
+    assert "0.20 °" in rows["orientation", "CW"] and "2.39–2.41 °" in rows["orientation", "CW"]
+
+
+@pytest.mark.parametrize("field, value", [("placement_xy", -0.001), ("texture", 0.05), ("gyro_noise", float("nan")),
+                                          ("roughness", 0.6)])
+def test_a_track_noise_out_of_range_is_refused_by_name(field, value):
+    from dataclasses import replace
+
+    from odolab.experiments.steering import TrackNoise
+    with pytest.raises(ValueError, match=f"{field} must be"):
+        replace(TrackNoise(), **{field: value})

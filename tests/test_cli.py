@@ -61,19 +61,26 @@ def test_library_value_errors_become_one_line_messages():
 
 
 def test_track_json_has_every_method(capsys):
-    assert main(["track", "--runs", "2", "--noise", "none", "--straight-m", "2.5", "--radius-m", "0.6",
+    assert main(["track", "--runs", "2", "--noise", "none", "--straight-m", "2.5", "--radius-m", "0.7",
                  "--true-eb", "0.97", "--true-ed", "1.03", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["truth"] == {"E_b": pytest.approx(0.97), "E_d": pytest.approx(1.03)}
     assert set(out["methods"]) == {"uncalibrated", "small_angle", "paper", "exact", "least_squares", "gyro_exact"}
     assert set(out["lap_end_offset_m"]) == {"cw", "ccw"}
-    assert all(abs(v) < 0.3 for v in out["lap_end_offset_m"].values())    # ρ = 0.6 m asks more than full lock
+    assert all(abs(v) < 0.3 for v in out["lap_end_offset_m"].values())
+
     assert set(out["t_tests"]) == {"small_angle_vs_paper", "exact_vs_paper"}
     for m in out["methods"].values():
         assert {"E_b", "E_d", "position_rmse_m", "orientation_rmse_deg"} <= set(m)
     assert out["methods"]["exact"]["E_b"] == pytest.approx(0.97, abs=1e-3)
     assert out["methods"]["exact"]["E_d"] == pytest.approx(1.03, abs=1e-3)
     assert out["elapsed_s"] > 0
+
+
+def test_track_refuses_a_bend_tighter_than_the_steering_reaches(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["track", "--runs", "1", "--noise", "none", "--radius-m", "0.6"])
+    assert exit_.value.code == 2 and "radius must be in [0.64" in capsys.readouterr().err
 
 
 def test_paper_car_json(capsys):
@@ -107,6 +114,9 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
         raise ConnectionError("Failed to resolve 'raw.githubusercontent.com'\n(a long traceback)")
     monkeypatch.setattr(bench, "_quadruped_steps", offline)
     monkeypatch.setattr(cli, "_bench_module", lambda: bench)
+    # the convergence figures themselves are tested in test_convergence.py; here the one world's dt
+    monkeypatch.setattr(bench, "convergence_figures", lambda runs, generations: {
+        name: bench.World(dt=0.01).dt for name in bench.CONVERGENCE_BOUNDS})
     assert cli.main(["bench", "--runs", "2", "--generations", "2", "--no-notebooks", "--json"]) == 1
     figures = json.loads(capsys.readouterr().out)
     assert figures["errors"] == {"quadruped_steps": "ConnectionError: Failed to resolve 'raw.githubusercontent.com'"}
@@ -123,6 +133,10 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
         assert figures["over_kinematic"][robot] > 0
         assert figures["kinematic_s"]["line_spin" if robot == "diffdrive" else "track_protocol"] > 0
     assert "FAILED quadruped_steps: ConnectionError" in bench.format_report(figures)
+    converged = figures["convergence"]
+    assert set(converged["shift"]) == set(bench.CONVERGENCE_BOUNDS)
+    assert converged["shift"]["track_exact_E_b"] == pytest.approx(0.005)     # the step halved: 0.01 → 0.005
+    assert "track_exact_E_b" in bench.format_report(figures)
 
 
 def test_log_json_on_a_real_square(capsys):

@@ -24,9 +24,10 @@ ROBOTS = {
     "diffdrive": (DiffDriveRobot, lambda: World(dt=0.005), {"increments_per_rev": 20480}, SPIN, 0.002, 0.003),
     "ideal diffdrive": (IdealDiffDrive, IdealWorld, {"increments_per_rev": 20480}, SPIN, 0.001, 0.001),
     # The car brakes on its approach to the end, through a DC motor: it stops within a few cm past
-    # it; its steering is open loop, so the turn is as good as the servo map (exact in the twin).
+    # it; its steering is open loop, so the turn is as good as the servo map (exact in the twin),
+    # less what the car covers while the servo slews to the arc's angle as it pulls away (0.5°).
     "car": (CarLikeRobot, lambda: World(dt=0.01), {"increments_per_rev": 1200}, ARC, 0.03, 0.02),
-    "ideal car": (IdealCar, IdealWorld, {"increments_per_rev": 1200}, ARC, 0.03, 0.002),
+    "ideal car": (IdealCar, IdealWorld, {"increments_per_rev": 1200}, ARC, 0.03, 0.012),
 }
 
 

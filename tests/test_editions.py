@@ -1,6 +1,7 @@
 """The course's two editions: the full one keeps its solutions hidden and silent; the student
 edition has none and still runs top to bottom before anything is answered."""
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -67,3 +68,24 @@ def test_tidy_is_what_the_cli_does(tmp_path):
     editions.write(nb, copy)
     assert cli.main(["course", "tidy", str(copy)]) == 0
     assert editions.read(copy) == editions.read(source)
+
+
+DROP_IN_SOLUTIONS = {
+    "01_odometry_basics.ipynb": ("step",),
+    "02_line_and_spin.ipynb": ("corrected_scale_factor", "corrected_wheel_base", "rescaled", "umbmark"),
+    "03_car_on_the_track.ipynb": ("solve_headings",),
+    "04_quadruped_mbo.ipynb": ("support_pair", "support_pair_of", "stance_increments"),
+}
+"""Per notebook, the kit's functions that do what one of its exercises asks, with its signature."""
+
+
+@pytest.mark.parametrize("name", sorted(DROP_IN_SOLUTIONS))
+def test_no_notebook_names_the_kits_solution_of_its_own_exercise(name):
+    """A learner reads the notebook: no cell outside the solutions imports or calls the kit's answer."""
+    notebook = json.loads((ROOT / "notebooks" / name).read_text(encoding="utf-8"))
+    for cell in notebook["cells"]:
+        if cell["cell_type"] != "code" or "solution" in cell["metadata"].get("tags", []):
+            continue
+        text = "".join(cell["source"])
+        for solution in DROP_IN_SOLUTIONS[name]:
+            assert not re.search(rf"\.{solution}\(|import [^\n]*\b{solution}\b", text), (name, solution, text[:200])

@@ -1,4 +1,5 @@
 """The notebooks' check functions accept right answers and reject wrong ones."""
+import numpy as np
 import pytest
 
 from odolab.course import exercises as ex
@@ -20,11 +21,28 @@ def test_curving_wheel():
 
 
 def test_corrected_scale_factor_and_wheel_base():
-    assert ex.check_corrected_scale_factor(0.015340 / (1 - 0.0102), -1.02).ok
-    assert not ex.check_corrected_scale_factor(0.015340 * (1 - 0.0102), -1.02).ok
+    sf = np.pi * 100 / 20480                                                        # mm per increment, Eq. (14)
+    assert ex.check_corrected_scale_factor(sf / (1 - 0.0102), -1.02).ok
+    assert not ex.check_corrected_scale_factor(sf * (1 - 0.0102), -1.02).ok
     assert ex.check_corrected_wheel_base(550 * (1 - 0.0084), 550.0, -0.84).ok
     assert not ex.check_corrected_wheel_base(550 / (1 - 0.0084), 550.0, -0.84).ok
     assert not ex.check_corrected_wheel_base(None, 550.0, -0.84).ok
+
+
+def test_the_scale_factor_check_refuses_first_order_and_the_papers_printed_figure():
+    sf = np.pi * 100 / 20480
+    assert not ex.check_corrected_scale_factor(sf * (1 - 0.003), 0.3).ok          # first order, a 0.3 % robot
+    assert ex.check_corrected_scale_factor(sf / (1 + 0.003), 0.3).ok
+    assert not ex.check_corrected_scale_factor(0.015498, -1.0127).ok              # the paper's, for another table
+
+
+def test_the_error_rate_check_refuses_the_estimates_denominator():
+    import math
+    measured, mbo = (2050, 90, 5), (2046, -58, -2.7)
+    gap = math.hypot(*((a - b) * w for a, b, w in zip(measured, mbo, (1, 1, 10))))
+    assert ex.check_table2_error_rate(gap / math.hypot(2050, 90, 50)).ok
+    assert not ex.check_table2_error_rate(gap / math.hypot(2046, -58, -27)).ok    # 0.0815: MBO's norm
+    assert not ex.check_table2_error_rate(0.081).ok                               # the paper's rounded rate
 
 
 def test_every_unanswered_exercise_says_not_answered_yet():

@@ -127,10 +127,16 @@ def test_the_residual_check_on_a_real_log():
         d = metadata.wheel_diameters
         g = recorded.LogGeometry((d[0] * p[0], d[1] * p[1]), metadata.wheel_base * p[2])
         return recorded.final_errors(runs, metadata, g).ravel()
-    runs = dataset.runs[:2]
-    assert fc.check_residuals(residuals, dataset, runs).ok
-    wrong = fc.check_residuals(lambda p, runs, m: -residuals(p, runs, m), dataset, runs)
+    assert fc.check_residuals(residuals, dataset).ok
+    wrong = fc.check_residuals(lambda p, runs, m: -residuals(p, runs, m), dataset)
     assert not wrong.ok and "case 'no correction" in wrong.message
+
+    def in_the_world_frame(p, runs, metadata):
+        d = metadata.wheel_diameters
+        g = recorded.LogGeometry((d[0] * p[0], d[1] * p[1]), metadata.wheel_base * p[2])
+        return np.array([run.pose[-1, :2] - recorded.dead_reckon(run, metadata, g)[-1, :2] for run in runs]).ravel()
+    verdict = fc.check_residuals(in_the_world_frame, dataset)
+    assert not verdict.ok and "turned by 90°" in verdict.message
 
 
 def _kit_umbmark(x_cw, x_ccw, side, b):
@@ -184,3 +190,24 @@ def test_a_body_without_return_says_it_returned_none():
         x, y, th = pose_update(pose, r, left, sf, b)          # noqa: F841 (the learner's bug)
     verdict = fc.check_pose_update(forgot_return)
     assert not verdict.ok and "returned None" in verdict.message and "not answered yet" not in verdict.message
+
+
+def _no_flip(paws):
+    fl, fr, hl, hr = np.asarray(paws, dtype=float)
+    return 0 if (fl - fr) @ np.cross(hl - fr, hr - fr) < 0 else 1
+
+
+def _diagonal_sums(paws):
+    z = np.asarray(paws, dtype=float)[:, 2]
+    return 0 if z[0] + z[3] < z[1] + z[2] else 1
+
+
+def _lowest_paw(paws):
+    return 0 if int(np.argmin(np.asarray(paws, dtype=float)[:, 2])) in (0, 3) else 1
+
+
+@pytest.mark.parametrize("rule, case", [(_no_flip, "crossed"), (_diagonal_sums, "long stride"),
+                                        (_lowest_paw, "rolled")])
+def test_a_look_alike_of_the_plane_rule_fails_on_the_stance_that_tells_them_apart(rule, case):
+    verdict = fc.check_support_pair_rule(rule)
+    assert not verdict.ok and case in verdict.message

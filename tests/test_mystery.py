@@ -8,6 +8,7 @@ import pytest
 
 from odolab.course import mystery
 from odolab.course.mystery import FEEDBACK_ATTEMPTS, TOLERANCES, MysteryRobot, _answers, grade
+from odolab.experiments import scatter
 from odolab.kinematics.geometry import DiffDriveGeometry
 
 NOTEBOOK = Path(__file__).resolve().parents[1] / "notebooks" / "06_mystery_robot.ipynb"
@@ -144,7 +145,8 @@ def test_the_runner_draws_what_the_hypothesis_predicts_beside_what_was_measured(
     measured = {k: a.get_offsets() for k, a in app._points.items()}
     for i, direction in enumerate(("square cw", "square ccw")):   # within the runs' scatter (mm)
         assert np.hypot(*(predicted["square"][i] - measured[direction].mean(0))) < 25
-    assert abs(predicted["spin"][0, 1] - measured["spin"][:, 1].mean()) < 0.1     # %
+    spin_sd = scatter.stored().of_mean(3)["spin360"] / 3.6                  # a mean of three 360° runs, in %
+    assert abs(predicted["spin"][0, 1] - measured["spin"][:, 1].mean()) < 3 * spin_sd
     assert abs(predicted["line"][0, 1] - measured["line"][:, 1].mean()) < 0.2
     app.errors["wheel_base"].value = 0.0                      # a wrong hypothesis misses the spins
     assert abs(app._predicted["spin"].get_offsets()[0, 1] - measured["spin"][:, 1].mean()) > 2.0

@@ -90,8 +90,8 @@ def test_binder_pins_resolve_for_binders_python(tmp_path):
     minor = (ROOT / "binder" / "runtime.txt").read_text(encoding="utf-8").strip().removeprefix("python-")
     assert minor == f"{sys.version_info.major}.{sys.version_info.minor}"
     version = f"{minor}.{sys.version_info.micro}"
-    pins = [line for line in (ROOT / "binder" / "constraints.txt").read_text().splitlines()
-            if line and not line.startswith("#")]
+    pins = [pin for line in (ROOT / "binder" / "constraints.txt").read_text().splitlines()
+            if (pin := line.split("#", 1)[0].strip())]              # pip-compile's "# via" notes dropped
     (tmp_path / "pins.txt").write_text("\n".join(pins))
     run = _pip("install", "--dry-run", "--ignore-installed", "--quiet", "--report", str(tmp_path / "report.json"),
                "--python-version", version, "--only-binary=:all:", "--no-deps", "--target", str(tmp_path / "target"),
@@ -111,7 +111,8 @@ def test_importing_the_kit_leaves_scipy_stats_for_later():
 
 def test_the_wheel_alone_gives_the_command_line_and_the_course(tmp_path):
     """A fresh virtual environment with the wheel and no extra: the commands a teacher starts with
-    exit 0 with no traceback, the student edition included (the notebooks ship inside the package)."""
+    exit 0 with no traceback, the student edition included (the notebooks ship inside the package),
+    and notebook 04's stored seed studies are there."""
     if not _index_reachable(tmp_path / "probe"):
         pytest.skip("the package index is not reachable (offline): the wheel's install is checked in CI")
     wheel = tmp_path / "wheel"
@@ -125,10 +126,26 @@ def test_the_wheel_alone_gives_the_command_line_and_the_course(tmp_path):
                              capture_output=True, text=True, timeout=900, cwd=tmp_path)
     assert install.returncode == 0, install.stderr[-3000:]
     commands = ["odolab --version", "odolab data list", "odolab log diff/square/230620202042 --json",
-                f"odolab course student-edition {tmp_path / 'class'}", "odolab paper car --json | head -c 20"]
+                f"odolab course student-edition {tmp_path / 'class'}", "odolab paper car --json | head -c 20",
+                "python -c 'from odolab.experiments import seeds; assert len(seeds.stored()[\"ablation\"]) == 3'"]
     for command in commands:
         done = subprocess.run(f"{env / 'bin'}/{command}", shell=True, capture_output=True, text=True, cwd=tmp_path,
                               timeout=300)
         assert done.returncode == 0 and "Traceback" not in done.stderr, (command, done.stderr[-2000:])
     assert sorted(p.name for p in (tmp_path / "class").iterdir()) == sorted(
         p.name for p in (ROOT / "notebooks").glob("*.ipynb"))                   # every notebook, and no guide
+
+
+def test_the_citation_file_cites_this_version_and_the_papers_the_readme_names():
+    import tomllib
+
+    import yaml
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text(encoding="utf-8"))
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    assert citation["cff-version"] == "1.2.0" and citation["type"] == "software"
+    assert (citation["version"], citation["license"]) == (project["version"], project["license"])
+    assert citation["repository-code"] == project["urls"]["Source"]
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    references = " ".join(readme[readme.index("## References"):].split())     # lines joined
+    for reference in citation["references"]:              # every cited work is in the README's references
+        assert reference["title"] in references and reference.get("authors")

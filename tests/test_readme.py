@@ -1,5 +1,8 @@
 """README.md's two commands are what CI runs and what a newcomer types."""
+import os
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,8 +44,8 @@ def test_binder_installs_the_course_with_the_pins_ci_uses():
     assert ".[lab]" in requirements and "constraints.txt" in requirements
     pins = {}
     for line in (ROOT / "binder" / "constraints.txt").read_text(encoding="utf-8").splitlines():
-        if line and not line.startswith("#"):
-            name, version = line.split("==")
+        if pin := line.split("#", 1)[0].strip():                      # pip-compile's "# via" notes dropped
+            name, version = pin.split("==")
             pins[name.lower().replace("_", "-")] = version
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     extras = project["optional-dependencies"]
@@ -61,3 +64,23 @@ def test_binder_badge_opens_the_start_notebook():
     link = re.search(r"mybinder\.org/v2/gh/[^)\s]+", text).group(0)
     notebook = re.search(r"urlpath=lab/tree/(\S+\.ipynb)", link).group(1)
     assert (ROOT / notebook).exists()
+
+
+def test_binder_keeps_the_teachers_guide_out_of_the_learners_files(tmp_path):
+    """Binder runs binder/postBuild in its copy of the repository: the guide, with the answers, goes;
+    the notebooks stay."""
+    copy = tmp_path / "repo"
+    shutil.copytree(ROOT / "notebooks", copy / "notebooks")
+    post_build = ROOT / "binder" / "postBuild"
+    assert os.access(post_build, os.X_OK)
+    subprocess.run([str(post_build)], cwd=copy, check=True)
+    assert not (copy / "notebooks" / "README.md").exists()
+    assert sorted(p.name for p in (copy / "notebooks").glob("*.ipynb")) == sorted(
+        p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
+
+
+def test_the_readme_gives_the_command_that_wrote_the_pins():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    header = (ROOT / "binder" / "constraints.txt").read_text(encoding="utf-8").splitlines()[:6]
+    (command,) = [line.strip("# ").strip() for line in header if line.lstrip("# ").startswith("pip-compile ")]
+    assert f"pip install pip-tools && {command}`" in readme

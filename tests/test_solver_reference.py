@@ -12,6 +12,7 @@ import numpy as np
 import pymunk
 import pytest
 
+from odolab.physics.wheels import SLIP_SPEED
 from odolab.physics.world import World
 from odolab.robots.carlike import CarLikeRobot
 from odolab.robots.diffdrive import DiffDriveRobot
@@ -46,6 +47,10 @@ def _wheel_reference(w, states, inv_mass, inv_moment, dt):
         arm_l, arm_t = _cross(r, nrm), _cross(r, side)          # ω's lever on each row
         m_split, i_split = inv_mass[b] * share[b], inv_moment[b] * share[b]
         k_l, k_t = m_split + i_split * arm_l**2, m_split + i_split * arm_t**2
+        v = states[b, 3:6]                                      # the slip-angle law's soft row:
+        rolling = abs(v[0] * nrm[0] + v[1] * nrm[1] + v[2] * arm_l)
+        gamma = max(rolling, SLIP_SPEED) * w["compliance"][i] / dt   # γ = |v_l| / (C_α dt)
+        k_t += gamma
         k_free = k_l + w["radius"][i] ** 2 * w["inv_spin"][i]
         limit, motor_limit = w["mu"] * w["load"][i] * dt, w["tau_max"][i] * dt
         omega_ref = w["omega_ref"][i] + w["position_gain"][i] * (w["phi_ref"][i] - w["phi"][i])
@@ -53,7 +58,8 @@ def _wheel_reference(w, states, inv_mass, inv_moment, dt):
         p_m = min(max(w["warm_motor"][i], -motor_limit), motor_limit)
         p = _clip_circle(tuple(w["warm_contact"][i]), limit)
         rows.append(dict(b=b, r=r, nrm=nrm, side=side, arm=(arm_l, arm_t), k=(k_l, k_t), k_free=k_free,
-                         limit=limit, motor_limit=motor_limit, omega_ref=omega_ref, omega=omega, p_m=p_m, p=p))
+                         limit=limit, motor_limit=motor_limit, omega_ref=omega_ref, omega=omega, p_m=p_m, p=p,
+                         gamma=gamma))
 
     def push(row, dp):                                          # Δu = M⁻¹ Jᵀ Δp on the row's body
         b = row["b"]
@@ -76,13 +82,13 @@ def _wheel_reference(w, states, inv_mass, inv_moment, dt):
     for i, (row, speed) in enumerate(zip(rows, speeds)):
         rad, inv_spin = w["radius"][i], w["inv_spin"][i]
         held = _clip_circle((row["p"][0] - (speed[0] - rad * row["omega_ref"]) / row["k"][0],
-                             row["p"][1] - speed[1] / row["k"][1]), row["limit"])
+                             row["p"][1] - (speed[1] + row["gamma"] * row["p"][1]) / row["k"][1]), row["limit"])
         pm = row["p_m"] + (row["omega_ref"] - row["omega"]) / inv_spin + rad * (held[0] - row["p"][0])
         pm_c = min(max(pm, -row["motor_limit"]), row["motor_limit"])
         if pm_c != pm:                                          # the motor saturates: the wheel turns freely
             rim = rad * (row["omega"] + (pm_c - row["p_m"]) * inv_spin)
             new = _clip_circle((row["p"][0] - (speed[0] - rim) / row["k_free"],
-                                row["p"][1] - speed[1] / row["k"][1]), row["limit"])
+                                row["p"][1] - (speed[1] + row["gamma"] * row["p"][1]) / row["k"][1]), row["limit"])
         else:
             new = held
         dp = (new[0] - row["p"][0], new[1] - row["p"][1])
@@ -129,6 +135,7 @@ def test_wheel_solver_agrees_with_the_per_contact_reference(seed):
     states = s.body_states()
     w = dict(body=s._body, axis_body=s._axis_body, anchor=s._anchor, axis=s._axis, radius=s._radius,
              inv_spin=s._inv_spin, load=s._load, tau_max=s._tau_max, position_gain=s._position_gain,
+             compliance=s._compliance,
              omega=s.omega.copy(), omega_ref=s.omega_ref.copy(), phi=s.phi.copy(), phi_ref=s.phi_ref.copy(),
              torque=s.torque.copy(), warm_contact=s._warm_contact.copy(), warm_motor=s._warm_motor.copy(),
              mu=world.mu)
@@ -149,6 +156,7 @@ def test_the_reference_sees_a_wrong_solver():
     states = s.body_states()
     w = dict(body=s._body, axis_body=s._axis_body, anchor=-s._anchor, axis=s._axis, radius=s._radius,
              inv_spin=s._inv_spin, load=s._load, tau_max=s._tau_max, position_gain=s._position_gain,
+             compliance=s._compliance,
              omega=s.omega.copy(), omega_ref=s.omega_ref.copy(), phi=s.phi.copy(), phi_ref=s.phi_ref.copy(),
              torque=s.torque.copy(), warm_contact=s._warm_contact.copy(), warm_motor=s._warm_motor.copy(),
              mu=world.mu)

@@ -215,3 +215,46 @@ def test_a_benchs_hypothesis_stays_in_view_after_a_run():
     ax = laps.figure.axes[0]
     predicted = [c for c in ax.collections if c.get_label() == "your hypothesis"][0].get_offsets()
     assert ax.get_xlim() == (-0.6, 1.6) and _inside(ax, predicted) and len(predicted) == 2
+
+
+def _miss_mm(app):
+    return float(re.search(r"the preview ends ([\d.]+) mm", app.status.value).group(1))
+
+
+@pytest.mark.parametrize("path", list(DriveApp.PATHS))
+def test_a_run_tells_how_far_the_preview_ends_from_it(path):
+    """Beside each run, the status says what its preview is worth: the distance from the preview's
+    end (for the settings just run) to the end of the physical path drawn."""
+    app = DriveApp(backend="image", errors={"right_wheel_diameter": 1.0, "wheel_base": -2.0})
+    app.path.value = path
+    app.run()
+    x, y = app.preview_path()
+    tx, ty = app._true.get_data()
+    assert _miss_mm(app) == pytest.approx(np.hypot(x[-1] - tx[-1], y[-1] - ty[-1]) * 1000, abs=0.5)
+    app.mu.value = 0.05                                   # an icy floor: the physics slips, the twin cannot
+    app.run()
+    assert _miss_mm(app) > 10
+
+
+def test_the_track_and_line_spin_apps_tell_their_previews_miss_too():
+    from odolab.course.widgets import LineSpinApp
+    app = TrackApp(runs=1, backend="image")
+    app.run()
+    x, y = app.preview_path()
+    true_lap = app.result.paths("ccw", app.METHODS)[0]
+    assert _miss_mm(app) == pytest.approx(np.hypot(x[-1] - true_lap[-1, 0], y[-1] - true_lap[-1, 1]) * 1000, abs=0.5)
+    spin = LineSpinApp(backend="image", errors={"wheel_base": -1.0})
+    spin.test.value = "spin 360°"
+    spin.run()
+    _, ahead = spin.preview_path()
+    _, run = spin._true.get_data()
+    told = float(re.search(r"the preview ends ([\d.]+) ° in heading", spin.status.value).group(1))
+    assert told == pytest.approx(abs(ahead[-1] - run[-1]), abs=0.05)
+
+
+def test_a_bench_does_not_judge_the_learners_hypothesis():
+    from odolab.course.mystery import MysteryRobot
+    from odolab.course.runner import ExperimentRunner
+    bench = ExperimentRunner(MysteryRobot(5), backend="image")
+    bench.run()
+    assert bench.status.value.startswith("run 1 · ") and "preview ends" not in bench.status.value

@@ -103,6 +103,26 @@ def paper_second_order(E_b, E_d):
     return np.asarray(E_b) * (w - 1)
 
 
+def paper_encoder_ended(E_b, E_d, radius, nominal=CarGeometry()):
+    """What Eq. (9) gives for E_b on an ideal lap whose curves the encoders end (the kit's laps).
+
+    A curve ended when the odometry has gone πρ is πρ/f long, f = w + κ·b·u/4 the odometry's metres
+    per true metre (u = D_n(1/D_R − 1/D_L), w the wheels' mean scale, b = E_b·b_n the true tread):
+    the CCW curve is shorter than the CW one, and in Eq. (8)'s α the difference cancels what the
+    closed lap's E_b·(w − 1) adds.  With d = b·u/(4ρ), and r_R·r_L = w:
+
+    E_b,paper = 1 + (E_b − 1)·w / (w² − d²),  off by ≈ −(E_b − 1)(w − 1): fourth order.
+
+    >>> round(float(paper_encoder_ended(1.08, 1.08, 0.75)) - 1.08, 7)      # errors of 8 %
+    -0.0001128
+    """
+    E_b, E_d = np.asarray(E_b, dtype=float), np.asarray(E_d, dtype=float)
+    r_right, r_left = (E_d + 1) / (2 * E_d), (E_d + 1) / 2                 # D_n/D_R, D_n/D_L
+    w = (r_right + r_left) / 2
+    d = E_b * nominal.tread * (r_right - r_left) / (4 * radius)
+    return 1 + (E_b - 1) * w / (w * w - d * d)
+
+
 def solve_headings(counts_cw, counts_ccw, turn_cw, turn_ccw, increments_per_rev, mean_diameter):
     """The exact orientation-error inversion: (D_R, D_L, b) from two opposite laps.
 
@@ -318,6 +338,36 @@ PAPER_TABLE3 = {"before": ((1.16, -74.8), (1.23, -53.4), (1.69, 91.9)),
                 "lee": ((0.39, -18.4), (0.08, 3.3), (0.39, 18.7)),
                 "proposed": ((0.09, 3.2), (0.08, 2.9), (0.12, 4.3))}
 """Table 3: (position m, orientation °) for CW, CCW and the 'RMSE' row."""
+PAPER_TABLE4 = {("position", "cw"): 15.986, ("position", "ccw"): 4.579,
+                ("orientation", "cw"): -49.246, ("orientation", "ccw"): 26.458}
+"""Table 4: t of the paired t-tests of Lee's method against the proposed one, 29 degrees of freedom."""
+PAPER_LAPS = 30
+"""Laps per direction in the paper's evaluation (Table 4's 29 degrees of freedom)."""
+
+
+def paper_lap_scatter():
+    """How much Lee's minus the proposed method's error scatters from lap to lap, as Table 4 implies.
+
+    A paired t over n laps is t = d̄ / (s_d / √n), so s_d = |d̄| √n / |t|, with d̄ the difference of
+    Table 3's mean errors.  Table 3 rounds to 0.01 m and 0.1°, so d̄ is known to ±0.01 m and ±0.1°
+    (the CCW positions, 0.08 and 0.08 m, only to (0, 0.01] m, the sign t gives).  Returns
+    {(quantity, direction): (d̄, s_d low, s_d high)} in m or degrees.
+
+    >>> {k: tuple(round(x, 3) for x in v) for k, v in paper_lap_scatter().items()}[("orientation", "cw")]
+    (-21.6, 2.391, 2.414)
+    """
+    out = {}
+    for (quantity, direction), t in PAPER_TABLE4.items():
+        row, column = ("cw", "ccw").index(direction), ("position", "orientation").index(quantity)
+        digits = 2 if quantity == "position" else 1                                        # Table 3's rounding
+        mean = round(PAPER_TABLE3["lee"][row][column] - PAPER_TABLE3["proposed"][row][column], digits)   # d̄
+        step = 10.0 ** -digits
+        low, high = (0.0, step) if mean == 0 else (abs(mean) - step, abs(mean) + step)
+        scale = np.sqrt(PAPER_LAPS) / abs(t)                                                # s_d = |d̄| √n / |t|
+        out[(quantity, direction)] = (mean, float(low * scale), float(high * scale))
+    return out
+
+
 PAPER_RADIUS = 0.75
 """The track radius ρ (m) the kit assumes for the paper: Table 1's orientation errors with
 Table 2's E_d give ρ ≈ 0.75 m through Eq. (9), and (S + πρ) ≈ 3.8 m with S = 2ρ."""

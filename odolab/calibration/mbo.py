@@ -50,6 +50,13 @@ def _support_paws(geometry, angles):
     return fore, hind, pair
 
 
+def support_pairs(geometry, angles):
+    """The support pair at every joint reading by §4's plane rule: 0 where FL and HR carry the
+    trunk, 1 where FR and HL do; ``geometry`` a :class:`LegGeometry` (or rows as for
+    :func:`increments`), ``angles`` (N, 4, 3) joint readings in rad.  Returns an array (N,)."""
+    return _support_paws(geometry, angles)[2]
+
+
 def increments(geometry, angles):
     """Body-frame increments (dx, dy, dθ) between joint readings, §4's rules.
 

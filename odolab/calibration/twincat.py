@@ -105,6 +105,20 @@ def corrected_wheel_base(wheel_base, error_fraction):
     return wheel_base * (1.0 + _check_fraction(error_fraction))
 
 
+def corrected_geometry(geometry, line_error=0.0, spin_error=0.0):
+    """The protocol's corrections of a whole geometry: both wheel diameters by Eq. (15) from the
+    line test's mean %Error (TwinCAT's one SF for both wheels, D' = D / (1 + %Error)), the wheel
+    base by Eq. (16) from the spin test's (B' = B · (1 + %Error)); errors as fractions.
+
+    >>> g = corrected_geometry(DiffDriveGeometry(0.1, 0.1, 0.55), line_error=-0.0102, spin_error=-0.0084)
+    >>> round(g.right_wheel_diameter * 1000, 2), round(g.wheel_base * 1000, 2)
+    (101.03, 545.38)
+    """
+    factor = corrected_scale_factor(1.0, line_error)                    # Eq. (15): D ∝ SF
+    return DiffDriveGeometry(geometry.right_wheel_diameter * factor, geometry.left_wheel_diameter * factor,
+                             corrected_wheel_base(geometry.wheel_base, spin_error))            # Eq. (16)
+
+
 def wheel_diameter_for(sf, increments_per_rev=INCREMENTS_PER_REV_TWINCAT):
     """Eq. (14) read backwards: the wheel diameter (m) a scale factor (m/increment) implies."""
     return sf * increments_per_rev / np.pi
@@ -124,6 +138,20 @@ PAPER_PUBLISHED = {
     "scale_factor_mm_per_inc_before": 0.015340, "scale_factor_mm_per_inc_after": 0.015498,
     "wheel_base_mm_after": 545.38,
 }
+
+
+PAPER_SCATTER_TESTS = {"table1_line": "line", "table2_line_after": "line", "table3_spin360": "spin360",
+                       "table4_spin1080": "spin1080", "table5_spin1080_after": "spin1080"}
+"""Which of the protocol's tests each of the paper's tables repeats."""
+
+
+def paper_scatter():
+    """Each table's sample standard deviation (ddof 1) of its three measured values (mm or degrees).
+
+    >>> {name: round(sd, 2) for name, sd in paper_scatter().items()}["table1_line"]
+    0.76
+    """
+    return {name: float(np.std(np.array(rows)[:, 1], ddof=1)) for name, rows in PAPER_TABLES.items()}
 
 
 @dataclass(frozen=True)

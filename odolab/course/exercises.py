@@ -121,8 +121,9 @@ def check_corrected_scale_factor(answer_mm_per_inc, percent_error):
         return problem
     truth = twincat.corrected_scale_factor(scale_factor(0.100, INCREMENTS_PER_REV_TWINCAT),
                                            percent_error / 100) * 1000
-    return _close(value, truth, 5e-7, "the corrected scale factor", "mm/increment",
-                  "Eq. (15): SF / (1 + %Error), with %Error as a fraction (−1 % is −0.01).")
+    return _close(value, truth, 1e-6 * truth, "the corrected scale factor", "mm/increment",   # 1 ppm: SF·(1 − e) fails
+                  "Eq. (15) exactly: SF / (1 + %Error), with %Error as a fraction (−1 % is −0.01), "
+                  "from sf_mm itself (its print is rounded) and your robot's table, not the paper's.")
 
 
 def check_corrected_wheel_base(answer_mm, wheel_base_mm, percent_error):
@@ -195,8 +196,9 @@ def check_table2_error_rate(answer):
         return problem
     truth = combined_error((2050, 90, 5), (2046, -58, -2.7)) / math.hypot(*(v * w for v, w in
                                                                              zip((2050, 90, 5), WEIGHTS)))
-    return _close(value, truth, 0.002, "the error rate", "",
-                  "‖(Δx, Δy, 10·Δθ)‖ divided by ‖(x, y, 10·θ)‖ of the measurement, in mm and degrees.")
+    return _close(value, truth, 5e-5, "the error rate", "",
+                  "‖(Δx, Δy, 10·Δθ)‖ divided by ‖(x, y, 10·θ)‖ of the measurement (not of MBO's estimate), "
+                  "in mm and degrees, to four digits.")
 
 
 @answer_required

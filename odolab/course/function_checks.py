@@ -23,6 +23,7 @@ own solution of the exercise fails, saying so: the exercise is to write it.
 from __future__ import annotations
 
 import builtins
+import dataclasses
 import dis
 import importlib
 import types
@@ -201,7 +202,8 @@ def corrections_cases(salt=None):
 def check_corrections(fn, *, salt=None):
     """``fn(sf, wheel_base, line_error, spin_error)`` → (SF', b') by Eqs. (15)–(16); errors as fractions."""
     return check_function(fn, corrections_cases(salt), atol=1e-15,
-                          solutions=(twincat.corrected_scale_factor, twincat.corrected_wheel_base))
+                          solutions=(twincat.corrected_scale_factor, twincat.corrected_wheel_base,
+                                     twincat.corrected_geometry))
 
 
 def rescale_cases(salt=None):
@@ -220,7 +222,7 @@ def rescale_cases(salt=None):
 def check_rescale(fn, *, salt=None):
     """``fn(d_right, d_left, wheel_base, line_error)`` → the three lengths after the line (m; error a fraction)."""
     return check_function(fn, rescale_cases(salt), atol=1e-15,
-                          solutions=(twincat.rescaled, twincat.corrected_scale_factor))
+                          solutions=(twincat.rescaled, twincat.corrected_scale_factor, twincat.corrected_geometry))
 
 
 def umbmark_cases(salt=None):
@@ -280,6 +282,25 @@ def _stance():
     return np.array([[0.07, 0.07, -0.13], [0.07, -0.07, -0.13], [-0.07, 0.07, -0.13], [-0.07, -0.07, -0.13]])
 
 
+def _awkward_stances():
+    """Stances that tell §4's plane rule from its look-alikes: a lifted paw lowest of all (the body
+    rolled along the other diagonal), a stride whose footprint is no parallelogram (the diagonal
+    sums disagree with the plane), hind paws crossed under the body (the plane's normal, taken
+    from the paws in order, points down)."""
+    rolled = _stance()
+    rolled[:, 2] += 0.5 * (rolled[:, 0] - rolled[:, 1]) + np.array([0.0, 0.015, 0.015, 0.0])
+    stride = np.array([[0.13, 0.07, -0.13], [0.07, -0.07, -0.13], [-0.07, 0.07, -0.13], [-0.07, -0.07, -0.11]])
+    plane = stride[1:].copy()                     # the plane through FR, HL, HR, evaluated under FL
+    normal = np.cross(plane[1] - plane[0], plane[2] - plane[0])
+    stride[0, 2] = plane[0, 2] - normal[:2] @ (stride[0, :2] - plane[0, :2]) / normal[2] + 0.004   # 4 mm above it
+    crossed = _stance()
+    crossed[2, 1], crossed[3, 1] = -0.02, 0.02
+    crossed[:, 2] += np.array([0.0, 0.012, 0.012, 0.0])
+    return (("the body rolled along the FR–HL diagonal: a lifted paw is the lowest", rolled),
+            ("a long stride, FL 6 cm ahead and 4 mm above the plane: no parallelogram", stride),
+            ("the hind paws crossed under the body", crossed))
+
+
 def support_pair_cases(salt=None):
     rng = _rng(5, salt)
     out = []
@@ -289,6 +310,7 @@ def support_pair_cases(salt=None):
         paws = _stance()
         paws[:, 2] += lift
         out.append(Case(name, (paws,), legs.support_pair(paws)))
+    out += [Case(name, (paws,), legs.support_pair(paws)) for name, paws in _awkward_stances()]
     for k in range(8):
         paws = _stance() + rng.normal(0, [0.01, 0.005, 0.008], (4, 3))
         out.append(Case(f"random {k + 1}", (paws,), legs.support_pair(paws)))
@@ -298,7 +320,7 @@ def support_pair_cases(salt=None):
 def check_support_pair_rule(fn, *, salt=None):
     """``fn(paws)`` with paws (4, 3) of FL, FR, HL, HR (m) → 0 for (FL, HR), 1 for (FR, HL) (§4's rule)."""
     return check_function(fn, support_pair_cases(salt), atol=0,
-                          solutions=(legs.support_pair, legs.support_pair_of))
+                          solutions=(legs.support_pair, legs.support_pair_of, mbo.support_pairs))
 
 
 def stance_step_cases(salt=None):
@@ -328,25 +350,45 @@ def check_stance_step(fn, *, salt=None):
 
 # -- 05: a least-squares residual on a real log ----------------------------------------
 
-def residual_cases(dataset, runs, salt=None):
-    """Hidden corrections p = (right scale, left scale, wheel-base scale) on the dataset's runs."""
+def _turned(run, angle):
+    """The same run recorded in a world frame turned by ``angle`` rad: its errors in its own start
+    frame do not change, its errors in the world frame turn with it."""
+    c, s = np.cos(angle), np.sin(angle)
+    xy = run.pose[:, :2] @ np.array([[c, s], [-s, c]])
+    return dataclasses.replace(run, pose=np.column_stack([xy, run.pose[:, 2] + angle]))
+
+
+def residual_runs(dataset, salt=None):
+    """The check's own runs of ``dataset``: two drawn from the salt (the learner's choice plays no part)."""
+    rng = _rng(9, salt)
+    return [dataset.runs[i] for i in rng.choice(len(dataset.runs), size=min(2, len(dataset.runs)), replace=False)]
+
+
+def residual_cases(dataset, salt=None):
+    """Hidden corrections p = (right scale, left scale, wheel-base scale) on the check's own runs."""
     rng = _rng(7, salt)
     named = [("no correction (p = 1, 1, 1)", (1.0, 1.0, 1.0)), ("a larger wheel base", (1.0, 1.0, 1.02)),
              ("a negative correction of the right wheel", (0.99, 1.0, 1.0))]
     named += [(f"random {k + 1}", tuple(1 + rng.uniform(-0.02, 0.02, 3))) for k in range(4)]
     m = dataset.metadata
     nominal = recorded.nominal_geometry(m)
+    runs = residual_runs(dataset, salt)
 
     def kit(p):
         g = recorded.LogGeometry((nominal.wheel_diameters[0] * p[0], nominal.wheel_diameters[1] * p[1]),
                                  nominal.wheel_base * p[2])
         return recorded.final_errors(runs, m, g).ravel()
 
-    return [Case(n, (np.array(p), runs, m), kit(p)) for n, p in named]
+    cases = [Case(n, (np.array(p), runs, m), kit(p)) for n, p in named]
+    turned = [_turned(runs[0], np.pi / 2)]           # world-frame errors turn with it, start-frame ones do not
+    cases.append(Case("the first run again, in a world frame turned by 90°", (np.ones(3), turned, m),
+                      kit(np.ones(3))[:2]))
+    return cases
 
 
-def check_residuals(fn, dataset, runs, *, salt=None):
-    """``fn(p, runs, metadata)`` → the runs' final position errors (true − odometry), flattened (m)."""
+def check_residuals(fn, dataset, *, salt=None):
+    """``fn(p, runs, metadata)`` → the runs' final position errors (true − odometry, each in its run's
+    start frame), flattened (m); the check picks the dataset's runs it tries, and one turned by 90°."""
     if dataset.metadata.robot != "diff":
         raise ValueError(f"dataset must be of a differential drive, got robot {dataset.metadata.robot!r}")
-    return check_function(fn, residual_cases(dataset, runs, salt), atol=1e-9)
+    return check_function(fn, residual_cases(dataset, salt), atol=1e-9)

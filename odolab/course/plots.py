@@ -151,14 +151,17 @@ def track_paths(ax, true_path, paths, title=""):
     return ax
 
 
-def sweep(ax, sizes, residuals, quantity="E_b"):
-    """Residual |estimate − truth| of each method against the injected error size (%)."""
+def sweep(ax, sizes, residuals, quantity="E_b", linestyle="-", suffix=""):
+    """Signed residual (estimate − truth) of each method against the injected error size (%),
+    on a symmetric-log axis (linear within ±1e-5), so a sign shows; ``suffix`` labels the model."""
     for name, values in residuals.items():
-        ax.semilogy(np.asarray(sizes) * 100, np.maximum(values, 1e-7), marker="o",
-                    color=METHOD_COLORS[name], label=name)
+        ax.plot(np.asarray(sizes) * 100, values, marker="o" if linestyle == "-" else ".", ls=linestyle,
+                color=METHOD_COLORS[name], label=name + suffix)
+    ax.set_yscale("symlog", linthresh=1e-5)
+    ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set_xlabel("injected error (%)")
-    ax.set_ylabel(f"|{quantity} estimate − truth|")
-    ax.legend(loc="best", fontsize="small")
+    ax.set_ylabel(f"{quantity} estimate − truth")
+    ax.legend(loc="best", fontsize="x-small")
     return ax
 
 

@@ -48,6 +48,11 @@ def _programs(kind, amount, speed):
 class _Bench(_App):
     """What both benches share: the hypothesis stays drawn after a run, and nothing runs by itself."""
 
+    def preview_miss(self):
+        """Nothing: a bench's preview is the learner's hypothesis, not a sketch of the run, and how far
+        it ends from the run is the learner's to judge."""
+        return None
+
     def _hide_preview(self):
         self.preview()                                  # the hypothesis stays, with the new measurements
 

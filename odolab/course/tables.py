@@ -72,11 +72,19 @@ def format_track(result):
         except ValueError as why:
             lines.append(f"(no paired t-tests: {why})")
             return "\n".join(lines)
-        lines.append(f"Paired t-tests, {a} vs {b} (Table 4), on the fresh laps:")
-        for (quantity, direction), (t, df, p) in tests.items():
-            lines.append(f"  {quantity:11} {direction.upper():4} t = {fixed(t, 2, sign=True, width=9)}  "
-                         f"df = {df:3d}  {p_value(p)}")
+        lines.append(f"Paired comparisons, {a} vs {b} (Table 4: t-tests), on the fresh laps:")
+        for (quantity, direction), test in tests.items():
+            lines.append(f"  {quantity:11} {direction.upper():4} {_difference(quantity, test)}  " + (
+                f"t = {fixed(test.t, 2, sign=True, width=8)}  df = {test.df:3d}  {p_value(test.p)}"
+                if test.t is not None else "no t-test: the differences scatter less than the Stargazer resolves"))
     return "\n".join(lines)
+
+
+def _difference(quantity, test):
+    """A paired test's mean difference and its 95 % interval, in mm or degrees."""
+    scale, unit, digits = (1000.0, "mm", 1) if quantity == "position" else (180 / math.pi, "°", 2)
+    return (f"difference {fixed(test.mean * scale, digits, sign=True, width=7)} {unit} "
+            f"[{fixed(test.low * scale, digits, sign=True)}, {fixed(test.high * scale, digits, sign=True)}]")
 
 
 def p_value(p):
@@ -146,4 +154,92 @@ def format_quadruped_errors(result):
             lines.append(f"  {group:9} {label:18} {med['position_mm']:12.0f} {med['heading_deg']:10.1f} "
                          f"{med['combined']:9.0f}")
     lines.append("  (medians over the walks of each group; combined = ‖(Δx, Δy, 10·Δθ)‖ in mm and °)")
+    return "\n".join(lines)
+
+
+def format_seed_study(study):
+    """The quadruped protocol over several seeds, from :meth:`~odolab.experiments.seeds.SeedStudy.to_dict`:
+    each seed's median-of-ratios figures, their median and range, and the Wilcoxon test per group."""
+    groups = ("steady", "sequence", "mixed")
+    keys = ["mbo_over_direct", "mbo_over_direct_engine"] + [
+        f"median_ratio/{g}/{b}" for g in groups for b in ("direct", "direct_engine")]
+    widths = [9, 10] + [15] * 6
+    head = f"  {'seed':>6} {'MBO/GT04':>9} {'MBO/engine':>10}" + "".join(
+        f" {group + '/' + short:>15}" for group in groups for short in ("GT04", "engine"))
+    lines = [f"MBO's combined error over each baseline's, {study['generations']} generations: "
+             "the median over the walks of the per-walk ratios", head]
+    for seed, row in zip(study["seeds"], study["per_seed"]):
+        lines.append(f"  {seed:6d}" + "".join(f" {row[k]:{w}.2f}" for k, w in zip(keys, widths)))
+    for stat in ("median", "min", "max"):
+        lines.append(f"  {stat:>6}" + "".join(f" {study['summary'][k][stat]:{w}.2f}" for k, w in zip(keys, widths)))
+    lines += ["Wilcoxon signed-rank, MBO against each baseline, the walks of every seed pooled",
+              f"  {'walks':9} {'baseline':16} {'n':>4} {'MBO wins':>9} {'median MBO − baseline':>22} {'p':>9}"]
+    names = {"direct": "GT04 direct", "direct_engine": "engine-speed map"}
+    for t in study["paired_tests"]:
+        lines.append(f"  {t['group']:9} {names[t['baseline']]:16} {t['n']:4d} {t['wins']:9d} "
+                     f"{t['median_difference']:19.1f} mm {t['p']:9.2g}")
+    return "\n".join(lines)
+
+
+def format_ablation(studies):
+    """Seed studies of one robot with and without terms (``{variant: SeedStudy.to_dict()}``): each
+    variant's acceptance figures over the seeds, median [min, max], and per group MBO's wins
+    against each baseline with the pooled Wilcoxon test's p."""
+    groups = ("steady", "sequence", "mixed")
+    lines = [f"  {'variant':8} {'MBO/GT04':>18} {'MBO/engine map':>18}   MBO's wins of n walks (p): "
+             + ", ".join(groups)]
+    for name, study in studies.items():
+        spread = [study["summary"][k] for k in ("mbo_over_direct", "mbo_over_direct_engine")]
+        figures = [f"{s['median']:.2f} [{s['min']:.2f}, {s['max']:.2f}]" for s in spread]
+        tests = {(t["group"], t["baseline"]): t for t in study["paired_tests"]}
+        for baseline, label in (("direct", "GT04"), ("direct_engine", "engine")):
+            wins = ", ".join(f"{tests[g, baseline]['wins']}/{tests[g, baseline]['n']} ({tests[g, baseline]['p']:.1g})"
+                             for g in groups)
+            lines.append(f"  {name:8} {figures[0]:>18} {figures[1]:>18}   vs {label:6} {wins}")
+            name, figures = "", ["", ""]                # the engine line under the GT04 line
+    lines.append("  (acceptance figures: median over seeds [range]; wins and p pooled over the seeds' walks)")
+    return "\n".join(lines)
+
+
+_SCATTER_LABELS = {"line": ("1 m line", "mm"), "spin360": ("360° spin", "°"), "spin1080": ("1080° spin", "°")}
+_TABLE_NAMES = {"table1_line": "Table 1", "table2_line_after": "Table 2", "table3_spin360": "Table 3",
+                "table4_spin1080": "Table 4", "table5_spin1080_after": "Table 5"}
+
+
+def format_scatter(kit, paper, tests):
+    """One run's scatter, the kit's beside each of the paper's tables that repeats the same test.
+
+    ``kit`` maps a test (``"line"``, ``"spin360"``, ``"spin1080"``) to its standard deviation
+    (mm or °), as :func:`odolab.experiments.scatter` returns; ``paper`` maps a table's name to the
+    s.d. of its three runs (:func:`odolab.calibration.twincat.paper_scatter`), ``tests`` a table's
+    name to its test (:data:`odolab.calibration.twincat.PAPER_SCATTER_TESTS`).
+    """
+    lines = ["One run's scatter: the standard deviation of the measured length or turn",
+             f"  {'test':11} {'kit':>8}   {'paper':8} {'s.d. of 3 runs':>14} {'kit / paper':>12}"]
+    for test, sd in kit.items():
+        label, unit = _SCATTER_LABELS[test]
+        kit_text = f"{sd:5.2f} {unit:2}"
+        for name in (n for n, t in tests.items() if t == test):
+            lines.append(f"  {label:11} {kit_text:>8}   {_TABLE_NAMES[name]:8} {paper[name]:11.2f} {unit:2} "
+                         f"{sd / paper[name]:12.2f}")
+            label, kit_text = "", ""                   # the kit's figure once per test
+    return "\n".join(lines)
+
+
+def format_lap_scatter(kits, paper):
+    """How much two methods' errors differ from lap to lap: the kit's paired differences' s.d.
+    (``kits``: {label: :meth:`~odolab.experiments.track.TrackResult.t_tests`}) beside the range that
+    the paper's Table 4 implies (:func:`odolab.calibration.carlike.paper_lap_scatter`), in mm and °."""
+    head = "".join(f" {label:>18}" for label in kits)
+    lines = ["Lap-to-lap s.d. of the difference between the two methods' errors (kit: small_angle − paper; "
+             "paper: Lee − proposed)",
+             f"  {'quantity':12} {'dir':4}{head} {'paper (Table 4)':>18}"]
+    for quantity, direction in paper:
+        kit_scale, paper_scale, unit, digits = ((1000.0, 1000.0, "mm", 0) if quantity == "position"
+                                                else (180 / math.pi, 1.0, "°", 2))     # the paper's: m and °
+        kit = "".join(f" {fixed(tests[quantity, direction].sd * kit_scale, digits, width=15)} {unit:2}"
+                      for tests in kits.values())
+        _, low, high = paper[quantity, direction]
+        span = f"{fixed(low * paper_scale, digits)}–{fixed(high * paper_scale, digits)} {unit}"
+        lines.append(f"  {quantity:12} {direction.upper():4}{kit} {span:>18}")
     return "\n".join(lines)

@@ -80,9 +80,10 @@ def run_button(description="Run"):
 
 class _App:
     """What every app shares: a live figure, a preview on every slider move, a physics run on
-    Run or when the sliders rest, a status line ("run n · what it found").  Subclasses give
-    ``settings()``, ``simulate()``, ``draw_result()`` (which returns the status's summary) and
-    ``preview_path()``."""
+    Run or when the sliders rest, a status line ("run n · what it found · how far the preview
+    ends from it").  Subclasses give ``settings()``, ``simulate()``, ``draw_result()`` (which
+    returns the status's summary) and ``preview_path()``; the figure's physical curve is the
+    ``_true`` line, against which the preview's accuracy is told (:meth:`preview_miss`)."""
 
     def _start(self, figure, controls, errors=None):
         for name, value in (errors or {}).items():     # before any view exists: nothing to race with
@@ -114,12 +115,20 @@ class _App:
             self._ran = self.settings()
             self.result = self.simulate()
             self.run_count += 1
-            self.status.value = f"run {self.run_count} · {self.draw_result()}"   # the number tells a new run
+            parts = (f"run {self.run_count}", self.draw_result(), self.preview_miss())   # the number: a new run
+            self.status.value = " · ".join(part for part in parts if part)
             self._hide_preview()
             self.figure.update()
         finally:
             self.button.disabled = False
         return self.result
+
+    def preview_miss(self):
+        """How far the preview for the settings just run ends from the physics' run: what the
+        preview is worth, told beside it (the twin has no slip, and previews model it in part)."""
+        x, y = self.preview_path()
+        tx, ty = self._true.get_data()
+        return f"the preview ends {np.hypot(x[-1] - tx[-1], y[-1] - ty[-1]) * 1000:.0f} mm from this run's path"
 
     def preview(self):
         """Draw the ideal twin's path for the sliders' current values over the last run."""
@@ -310,6 +319,13 @@ class LineSpinApp(_App):
         counts = self._counts[key]
         return self._curve(ideal_path(counts, self.true_geometry()), ideal_path(counts, DiffDriveGeometry()))
 
+    def preview_miss(self):
+        """How far the preview's curve ends from the run's: sideways (mm) on the line, in heading (°) on a spin."""
+        _, y = self.preview_path()
+        _, ty = self._true.get_data()
+        unit = "mm sideways" if self.test.value.startswith("line") else "° in heading"
+        return f"the preview ends {abs(y[-1] - ty[-1]):.1f} {unit} from this run"
+
     def draw_result(self):
         """The run's curve and its %Error (odometry − measured, over measured: the paper's tables)."""
         log = self.result
@@ -390,7 +406,7 @@ class TrackApp(_App):
             (_, lap) = track_runs(CarGeometry(), runs=1, speed=speed, noise="none", model="kinematic")
             self._overruns[speed] = segment_overruns(lap)
         path = no_slip_lap(self.true_geometry(), steering=Steering(offset=np.radians(self.offset.value)),
-                           belief=self._steering_fit().belief, overruns=self._overruns[speed])
+                           belief=self._steering_fit().belief, overruns=self._overruns[speed], speed=speed)
         return path[:, 0], path[:, 1]
 
     def draw_result(self):
@@ -425,6 +441,7 @@ class TrackApp(_App):
                                                          and not line.get_label().startswith("_"))]
         for artist in self._data:
             artist.set_animated(True)
+        self._true = self._data[len(points)]            # the true CCW lap: what the preview sketches
         self.figure.draw()
 
 

@@ -1,6 +1,7 @@
 """The papers' protocols, run on simulated robots or on recorded data, returning plain results.
 
 * :mod:`~odolab.experiments.diffdrive` — the TwinCAT paper's line and spin tests, UMBmark;
+* :mod:`~odolab.experiments.scatter` — how much those tests scatter, beside the paper's tables;
 * :mod:`~odolab.experiments.steering` — the car paper's preliminary steering calibration;
 * :mod:`~odolab.experiments.track` — the car-like robot on the stadium track;
 * :mod:`~odolab.experiments.quadruped` — the quadruped's training walks and Tables 2–3;

@@ -15,7 +15,7 @@ never touch).  UMBmark's squares are here too, as the classic reference.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -271,14 +271,11 @@ def line_spin_protocol(true, nominal=DiffDriveGeometry(), *, runs=3, seed=0, lin
     turn1, turn3 = 2 * np.pi, 6 * np.pi
     (t1,) = run_tests([("line", line_length, line_speed)], nominal, true, runs=runs,
                       seed=int(seeds[0]), setup=setup, progress=progress, model=model)
-    factor = twincat.corrected_scale_factor(1.0, t1.mean_percent_error / 100)   # Eq. (15)
-    after_line = replace(nominal, right_wheel_diameter=nominal.right_wheel_diameter * factor,
-                         left_wheel_diameter=nominal.left_wheel_diameter * factor)
+    after_line = twincat.corrected_geometry(nominal, line_error=t1.mean_percent_error / 100)   # Eq. (15)
     t2, t3, t4 = run_tests([("line", line_length, line_speed), ("spin", turn1, spin_rate),
                             ("spin", turn3, spin_rate)], after_line, true, runs=runs,
                            seed=int(seeds[1]), setup=setup, progress=progress, model=model)
-    base = twincat.corrected_wheel_base(after_line.wheel_base, t4.mean_percent_error / 100)
-    calibrated = replace(after_line, wheel_base=base)
+    calibrated = twincat.corrected_geometry(after_line, spin_error=t4.mean_percent_error / 100)   # Eq. (16)
     (t5,) = run_tests([("spin", turn3, spin_rate)], calibrated, true, runs=runs,
                       seed=int(seeds[2]), setup=setup, progress=progress, model=model)
     return LineSpinResult(true, nominal, t1, t2, t3, t4, t5, after_line, calibrated,

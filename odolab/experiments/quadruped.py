@@ -262,7 +262,7 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     sensors = JointSensors(world.rng, setup.joint_resolution, setup.joint_noise)
     schedule = [_schedule(instr) for _, instr in sequences]
     n_samples = _samples(max(s[-1] for s in schedule))
-    substeps = int(round(JOINT_PERIOD / setup.dt))
+    substeps = int(round(JOINT_PERIOD / world.dt))
     record = {k: np.zeros((n_samples, len(robots)) + shape) for k, shape in
               (("angles", (4, 3)), ("engine", (3,)), ("command", (3,)), ("pose", (3,)))}
     solver = PawSolver.of(world)

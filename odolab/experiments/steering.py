@@ -13,7 +13,7 @@ import numpy as np
 from scipy import optimize
 
 from odolab import tracks
-from odolab._validate import check_range
+from odolab._validate import Range, bounded, check_range
 from odolab.drive import drive
 from odolab.kinematics.geometry import CarGeometry
 from odolab.physics.world import World
@@ -24,9 +24,17 @@ SPACING = 6.0
 """Distance (m) between the start points of cars that share a world."""
 DT = 0.01
 """Physics time step (s) of the cars' worlds: one step per 10 ms control cycle."""
+SWEEPS = 4
+"""Contact-solver sweeps per step of the cars' worlds: with four, four soft tyres on one chassis give
+noiseless laps whose E_b and E_d move by less than 1e-4 under 8× the sweeps and half the step (one
+sweep left 1.5e-4, two 1.3e-4 in the paper's E_b on one track); the protocol costs 30 % more."""
 
 
 @dataclass(frozen=True)
+@bounded(placement_xy=Range(0.0, 0.1, "m"), placement_theta=Range(0.0, 0.2, "rad"), roughness=Range(0.0, 0.5),
+         steer_jitter=Range(0.0, 0.1, "rad"), stargazer_xy=Range(0.0, 0.05, "m"),
+         stargazer_theta=Range(0.0, 0.1, "rad"), gyro_bias=Range(0.0, 0.1, "rad/s"),
+         gyro_noise=Range(0.0, 0.5, "rad/s"), texture=Range(0.0, 0.02))
 class TrackNoise:
     """Non-systematic errors of the track experiment (SI units, standard deviations).
 
@@ -93,7 +101,7 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
     """
     noise = noise_setting(noise)
     check_range("speed", speed, 0.05, 3.0, unit="m/s")
-    world = World(dt=DT, roughness=noise.roughness, seed=seed, texture=noise.texture)
+    world = World(dt=DT, roughness=noise.roughness, seed=seed, texture=noise.texture, sweeps=SWEEPS)
     cars = [CarLikeRobot(world, nominal, true, steering, position=(0.0, SPACING * i))
             for i in range(len(commands))]
     # A reference map whose inverse returns each command for the curvature we program.

@@ -14,8 +14,8 @@
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -24,14 +24,32 @@ from odolab._validate import check_positive_int, check_range
 from odolab.calibration import carlike as cal
 from odolab.calibration.registry import TRACK
 from odolab.drive import DriveLog, drive
-from odolab.experiments.steering import DT, SPACING, SteeringFit, noise_setting, steering_calibration
+from odolab.experiments.steering import DT, SPACING, SWEEPS, SteeringFit, noise_setting, steering_calibration
 from odolab.kinematics import odometry
 from odolab.kinematics.geometry import CarGeometry
 from odolab.kinematics.odometry import in_start_frame, position_rms, wrap_angle
 from odolab.physics.world import World
-from odolab.robots.carlike import CarLikeRobot, Steering
+from odolab.robots.carlike import RESPONSE, CarLikeRobot, Steering
+from odolab.robots.computer import CONTROL_PERIOD
 from odolab.robots.ideal import IdealCar, IdealWorld
 from odolab.sensors import INCREMENTS_PER_REV_CAR, Gyro, Stargazer
+
+RESOLUTION = {"position": 0.001, "orientation": np.radians(0.5)}
+"""What the Stargazer resolves (its repeatability: ±1 mm, ±0.5°), in m and rad."""
+
+
+class PairedTest(NamedTuple):
+    """A paired comparison of two methods over the same laps: t, degrees of freedom and p of the
+    t-test (None where the differences scatter less than the Stargazer resolves), the mean
+    difference, its 95 % interval and the laps' differences' standard deviation (m or rad)."""
+
+    t: float | None
+    df: int
+    p: float | None
+    mean: float
+    low: float
+    high: float
+    sd: float
 
 
 @dataclass(frozen=True)
@@ -48,6 +66,17 @@ class TrackRun:
     end: np.ndarray
     origin: np.ndarray
 
+def check_reach(radius, geometry, steering):
+    """Return ``radius`` (m) if the car can drive a bend that tight, else raise: the servo's largest
+    angle both ways is its gain less its offset (rad), so the tightest bend is wheelbase / tan(that)
+    (0.64 m for the paper's car).  A tighter track would leave the car on a wider circle than its
+    computer drives, and each lap would turn far short of 360°."""
+    reach = steering.gain - abs(steering.offset)
+    if reach <= 0:
+        raise ValueError(f"steering offset must be smaller than its gain {steering.gain} rad, got {steering.offset}")
+    return check_range("radius", radius, geometry.wheelbase / np.tan(reach), 50.0, unit="m")
+
+
 def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None, straight=1.5,
                radius=0.75, runs=30, speed=1.0, noise="default", seed=0, progress=False, model="physics"):
     """Drive ``runs`` laps each way (all cars in one world); return CW runs then CCW runs.
@@ -59,9 +88,11 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
         raise ValueError(f"model must be 'physics' or 'kinematic', got {model!r}")
     check_positive_int("runs", runs, 500)
     check_range("speed", speed, 0.05, 5.0, unit="m/s")
+    check_reach(radius, true, steering)
     noise = noise_setting(noise)
     belief = steering if belief is None else belief
-    world = (World(dt=DT, roughness=noise.roughness, seed=seed, texture=noise.texture) if model == "physics"
+    world = (World(dt=DT, roughness=noise.roughness, seed=seed, texture=noise.texture, sweeps=SWEEPS)
+             if model == "physics"
              else IdealWorld(DT, seed))
     rng = world.rng
     robot = CarLikeRobot if model == "physics" else IdealCar
@@ -88,9 +119,10 @@ def segment_overruns(run, straight=1.5, radius=0.75):
     """How far (m, by its odometry) a lap went past the end of each segment of its program.
 
     The computer ends a segment on the first 10 ms cycle its odometry has gone the segment's
-    length, and after the last one the car brakes to a stop (the program's settling pause,
-    its wheels steered straight): each segment is driven a little long, the last by the
-    braking too.  From one lap's log (a :class:`TrackRun`), for :func:`no_slip_lap`.
+    length and counts what that cycle went past it toward the next segment, and after the
+    last one the car brakes to a stop (the program's settling pause): each segment is driven
+    a little long or short, by less than a cycle's travel, the last long by the braking.
+    From one lap's log (a :class:`TrackRun`), for :func:`no_slip_lap`.
     """
     od = run.log.odometry
     travelled = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(od[:, :2], axis=0).T))])
@@ -105,7 +137,7 @@ def segment_overruns(run, straight=1.5, radius=0.75):
 
 
 def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None, straight=1.5, radius=0.75,
-                direction="ccw", overruns=None, step=0.02, believed=False):
+                direction="ccw", overruns=None, step=0.02, believed=False, speed=1.0):
     """The ideal twin's lap segment by segment: its true path (n, 3) from the start, in m and rad
     — or, with ``believed=True``, the path its odometry (the nominal geometry) computes.
 
@@ -114,14 +146,23 @@ def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None
     gives, κ = tan δ_true(u) / L, u the command the computer derives from ``belief``; only the
     arc's length depends on the wheels: the computer ends it when its odometry has gone the
     segment's length (plus its ``overruns``, from :func:`segment_overruns`; the last one is
-    the braking, driven at the settling pause's curvature).  Per true metre of an arc of
-    curvature κ the rear wheels roll 1 ± κT/2 (T the true tread) and the encoders, read with
-    the nominal diameters, say r_R(1 + κT/2) and r_L(1 − κT/2), r = D_n/D: the odometry goes
-    f = [r_R(1 + κT/2) + r_L(1 − κT/2)] / 2 and turns [r_R(1 + κT/2) − r_L(1 − κT/2)] / T_n.
-    With the overruns of one twin lap of the same speed it follows the twin's lap to about a
-    centimetre, in a millisecond instead of a lap of control cycles: a live preview.  ``step``
-    (m) spaces the points.
+    the braking, driven at the settling pause's curvature).  Between arcs the computer turns in
+    early (:meth:`~odolab.robots.carlike.CarComputer.command`), the servo slews at its rate and
+    the path's curvature lags it (:data:`~odolab.robots.carlike.RESPONSE`): the steering angle
+    is a ramp along the path, its curvature a first-order lag of the ramp's (at ``speed`` m/s).
+    Per true metre of curvature κ the rear wheels roll 1 ± κT/2 (T the true tread) and the
+    encoders, read with the nominal diameters, say r_R(1 + κT/2) and r_L(1 − κT/2), r = D_n/D:
+    the odometry goes f = [r_R(1 + κT/2) + r_L(1 − κT/2)] / 2 and turns
+    [r_R(1 + κT/2) − r_L(1 − κT/2)] / T_n.  With the overruns of one twin lap of the same speed
+    it follows the twin's lap, in a millisecond instead of a lap of control cycles: a live preview.
+    At the corners of the track app's sliders (tread ±6 %, wheels ±4 %, servo offset ±3°) its path
+    stays within 15 mm of the twin's at 0.3 m/s, 42 mm at 1 m/s and 0.17 m at 3.5 m/s (its end
+    within 13 mm, 42 mm and 0.19 m), where the servo's slew and the lag take a larger share of
+    each bend; the apps tell, beside each run, how far the preview ends from the physics.
+    ``step`` (m) spaces the points.
     """
+    from scipy.signal import lfilter  # here, not at import: scipy.signal costs 0.7 s to import
+
     belief = steering if belief is None else belief
     program = tracks.stadium(straight, radius, direction)
     overruns = np.zeros(len(program) - 1) if overruns is None else np.asarray(overruns, dtype=float)
@@ -130,20 +171,34 @@ def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None
     amounts[-1] = overruns[-1]                                          # the braking after the lap
     r_right = nominal.right_wheel_diameter / true.right_wheel_diameter
     r_left = nominal.left_wheel_diameter / true.left_wheel_diameter
-    dx, dth = [], []
-    for seg, amount in zip(program, amounts):
-        u = belief.command(np.arctan(nominal.wheelbase * seg.curvature))     # the computer's command
-        kappa = np.tan(steering.angle(u)) / true.wheelbase                   # bicycle model: κ = tan δ / L
+
+    def odometry_per_metre(kappa):
         right, left = r_right * (1 + kappa * true.tread / 2), r_left * (1 - kappa * true.tread / 2)
-        length = amount / ((right + left) / 2)                               # true metres: odometry's f
-        n = max(1, int(np.ceil(length / step)))
-        if believed:
-            dx.append(np.full(n, (right + left) / 2 * length / n))
-            dth.append(np.full(n, (right - left) / nominal.tread * length / n))
-        else:
-            dx.append(np.full(n, length / n))
-            dth.append(np.full(n, kappa * length / n))
-    dx, dth = np.concatenate(dx), np.concatenate(dth)
+        return (right + left) / 2, (right - left) / nominal.tread
+
+    believed_angle = np.array([np.arctan(nominal.wheelbase * seg.curvature) for seg in program])
+    angle = steering.angle(belief.command(believed_angle))                     # the true servo's δ
+    kappa_arc = np.tan(angle) / true.wheelbase                                  # bicycle model: κ = tan δ / L
+    lengths = amounts / odometry_per_metre(kappa_arc)[0]                         # true metres: odometry's f
+    junction = np.cumsum(lengths)[:-2]                                          # where the arcs meet (true m)
+    # the turn-in, and a control cycle more: the computer turns in on the first cycle past its lead
+    # (half a cycle early, on average), and the twin's servo and lag step at the start of each cycle
+    lead = speed * (np.abs(np.diff(believed_angle[:-1])) / belief.rate / 2 + RESPONSE + CONTROL_PERIOD)
+    width = speed * np.maximum(np.abs(np.diff(angle[:-1])) / steering.rate, 1e-9)        # the servo's slew
+    moving = lengths[:-1].sum()
+    n = max(2, int(np.ceil(moving / step)))
+    s = (np.arange(n) + 0.5) * moving / n
+    ramps = np.clip((s[:, None] - (junction - lead)) / width, 0.0, 1.0)        # (n, junctions)
+    servo = np.tan(angle[0] + ramps @ np.diff(angle[:-1])) / true.wheelbase     # the servo's curvature
+    a = np.exp(-moving / n / (speed * RESPONSE))
+    kappa, _ = lfilter([1 - a], [1, -a], servo, zi=[a * servo[0]])              # κ' = (κ_servo − κ) / (v τ)
+    kappa = np.append(kappa, kappa_arc[-1])
+    ds = np.append(np.full(n, moving / n), lengths[-1])                         # and the braking
+    if believed:
+        forward, turn = odometry_per_metre(kappa)
+        dx, dth = forward * ds, turn * ds
+    else:
+        dx, dth = ds, kappa * ds
     heading0 = np.pi if direction == "cw" else 0.0
     return odometry.integrate(dx + dth / 2, dx - dth / 2, 1.0, "arc", start=(0.0, 0.0, heading0))
 
@@ -317,10 +372,14 @@ class TrackResult:
         return run.log.pose - run.origin, odometry
 
     def t_tests(self, a="small_angle", b="exact"):
-        """Paired t-tests (scipy.stats.ttest_rel) of method ``a`` against ``b``, per direction.
+        """Paired comparisons of method ``a`` against ``b``, per direction (scipy.stats.ttest_rel).
 
-        Returns {(quantity, direction): (t, degrees of freedom, p)} for the
-        position error magnitude and the orientation error, as the paper's Table 4.
+        Returns {(quantity, direction): :class:`PairedTest`} for the position error magnitude (m)
+        and the orientation error (rad), as the paper's Table 4, each with the mean difference
+        a − b and its 95 % interval.  Where the laps' differences scatter by less than the
+        Stargazer resolves (:data:`RESOLUTION`), no t-test is made (t and p are None): the
+        differences are then the same lap after lap, and a t statistic only measures how small
+        their scatter is.
         """
         from scipy import stats  # here, not at the top: scipy.stats is slow to import
         out = {}
@@ -332,14 +391,16 @@ class TrackResult:
             pairs = {"position": (np.hypot(*ea.position[sel].T), np.hypot(*eb.position[sel].T)),
                      "orientation": (ea.orientation[sel], eb.orientation[sel])}
             for quantity, (x, y) in pairs.items():
-                with warnings.catch_warnings():
-                    warnings.simplefilter("error", RuntimeWarning)
-                    try:
-                        res = stats.ttest_rel(x, y)
-                    except RuntimeWarning:
-                        raise ValueError("the runs hardly differ (no non-systematic noise?): "
-                                         "a t-test has nothing to test") from None
-                out[(quantity, direction)] = (float(res.statistic), int(sel.sum() - 1), float(res.pvalue))
+                d = x - y
+                n = len(d)
+                sd = float(d.std(ddof=1))
+                half = stats.t.ppf(0.975, n - 1) * sd / np.sqrt(n)                  # t₀.₉₇₅ · s / √n
+                mean = float(d.mean())
+                test = (None, None)
+                if sd >= RESOLUTION[quantity]:
+                    res = stats.ttest_rel(x, y)
+                    test = (float(res.statistic), float(res.pvalue))
+                out[(quantity, direction)] = PairedTest(test[0], n - 1, test[1], mean, mean - half, mean + half, sd)
         return out
 
 
@@ -395,6 +456,7 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
         true = nominal.with_errors(E_b, E_d)
     truth = {"E_b": true.tread / nominal.tread, "E_d": true.right_wheel_diameter / true.left_wheel_diameter}
     steering = Steering(offset=steering_offset)
+    check_reach(radius, true, steering)
     seeds = np.random.SeedSequence(seed).generate_state(3)
     if model == "kinematic":
         fit = steering_fit or SteeringFit(np.zeros(0), np.zeros(0), np.zeros(0), steering)
@@ -439,8 +501,10 @@ def estimate_spread(runs, nominal, straight, radius, laps=(1, 5), method="exact"
     return out
 
 
-def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0.75, speed=1.0, seed=0):
-    """Each method's residual as the injected errors grow (no noise, one lap each way).
+def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0.75, speed=1.0, seed=0,
+                model="physics"):
+    """Each method's signed residual (estimate − truth) as the injected errors grow (no noise, one
+    lap each way), on the pymunk car or (``model="kinematic"``) its ideal twin.
 
     For each size s the car gets E_b = 1 + s and E_d = 1 + s.  Returns
     ``(sizes, {"E_b": {method: residuals}, "E_d": {method: residuals}})``.
@@ -451,9 +515,9 @@ def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0
     for size in sizes:
         truth = {"E_b": 1 + size, "E_d": 1 + size}
         laps = track_runs(nominal.with_errors(truth["E_b"], truth["E_d"]), nominal, straight=straight,
-                          radius=radius, runs=1, speed=speed, noise="none", seed=seed)
+                          radius=radius, runs=1, speed=speed, noise="none", seed=seed, model=model)
         for name, c in calibrate_all(laps, nominal, straight, radius).items():
             if name in out["E_b"]:
-                out["E_b"][name].append(abs(c.E_b - truth["E_b"]))
-                out["E_d"][name].append(abs(c.E_d - truth["E_d"]))
+                out["E_b"][name].append(c.E_b - truth["E_b"])
+                out["E_d"][name].append(c.E_d - truth["E_d"])
     return np.asarray(sizes), {q: {m: np.array(v) for m, v in d.items()} for q, d in out.items()}

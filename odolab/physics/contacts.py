@@ -49,10 +49,11 @@ def friction_force(world, load, xy):
     """The largest friction force μ·N (N) at contacts with loads ``load`` (N) at points ``xy`` (…, 2).
 
     The floor's roughness (see :class:`~odolab.physics.world.World`) scales each load by a
-    fresh random factor 1 + roughness·ξ (ξ standard normal, the factor at least 0).
+    random factor 1 + roughness·ξ (ξ standard normal, the factor at least 0), drawn afresh
+    every bump period (:meth:`~odolab.physics.world.World.bumps`).
     """
     if world.roughness > 0.0:
-        load = load * np.maximum(1.0 + world.roughness * world.rng.standard_normal(np.shape(load)), 0.0)
+        load = load * np.maximum(1.0 + world.roughness * world.bumps(np.shape(load)), 0.0)
     xy = np.asarray(xy, dtype=float)
     mu = world.friction_at(xy.reshape(-1, 2)).reshape(np.shape(load)) if world.patches else world.mu
     return mu * load

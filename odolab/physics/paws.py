@@ -146,7 +146,7 @@ class PawSolver:
         vel, om = body[:, 3:5].copy(), body[:, 5].copy()
         impulse = friction_circle(self._warm * self.contact[..., None], limit)
         vel, om = _push(vel, om, r, impulse, self._inv_mass, self._inv_moment)
-        for _ in range(_ITERATIONS):
+        for _ in range(_ITERATIONS * world.sweeps):
             g = vel[:, None] + _cross(om, r) + u_world   # paw speed over the floor: v + ω×r + u_leg
             gx, gy = g[..., 0], g[..., 1]
             dp = -_pair(kyy * gx - kxy * gy, kxx * gy - kxy * gx) / det[..., None]  # −K⁻¹ g

@@ -19,6 +19,13 @@ Each step, before pymunk integrates, the solver finds for every wheel
   P_t across it) that removes the difference between the rim speed ω·r and the
   ground speed of the contact point, and the sideways speed of the contact,
   with the pair bounded by the friction circle √(P_l² + P_t²) ≤ μ·N·dt.
+  A tyre with a cornering stiffness C_α (N/rad) gives sideways as a real tyre does:
+  below the friction circle its sideways force is C_α times its slip angle,
+  F_t = −C_α·v_t/|v_l| (the slip-angle law, with |v_l| no slower than
+  :data:`SLIP_SPEED`), a soft row (constraint-force mixing); a wheel without one
+  (C_α = ∞) holds its sideways speed at zero.  Two rigid sideways rows on one rigid
+  chassis (a car's four tyres) leave internal forces undetermined, which a warm-started
+  solver keeps: the front tyres would squeeze each other at rest; soft rows have one solution.
 
 This is Coulomb friction at velocity level, solved by projected Jacobi
 iterations with *mass splitting* (Tonge, Benevolenski & Voroshilov, "Mass
@@ -45,8 +52,9 @@ import numpy as np
 from odolab.physics.bodies import batch_order
 from odolab.physics.contacts import friction_circle, friction_force
 
-_ITERATIONS = 1
-"""Jacobi sweeps per step; with warm starting, enough for one rigid chassis."""
+SLIP_SPEED = 0.1
+"""Slowest rolling speed (m/s) in a tyre's slip-angle law F_t = −C_α·v_t/|v_l|: below it the tyre
+acts as a sideways damper C_α/SLIP_SPEED (N·s/m), so a tyre at rest is stiff but not rigid."""
 MAX_LAG = 0.02
 """Largest lag (rad at the wheel) of a position-tracking motor before it loses steps."""
 
@@ -65,17 +73,19 @@ class WheelSolver:
         self.torque = np.zeros(0)
         """Drive torque on each wheel from outside the solver (N·m), e.g. an open differential's."""
         self._fields = {name: [] for name in (
-            "anchor", "axis", "radius", "inv_spin", "load", "tau_max", "position_gain")}
+            "anchor", "axis", "radius", "inv_spin", "load", "tau_max", "position_gain", "compliance")}
         self.omega_ref = np.zeros(0)
         self.omega = np.zeros(0)
         self.phi = np.zeros(0)
         self.phi_ref = np.zeros(0)
         self._warm_contact = np.zeros((0, 2))    # last step's (rolling, sideways) impulses (N·s)
         self._warm_motor = np.zeros(0)
+        self.last_limit = np.zeros(0)
+        """The last step's friction limits μ·N·dt (N·s) of every wheel."""
         self._dirty = False
 
     def add_wheel(self, body, anchor, axis, radius, spin_inertia, load, tau_max, position_gain=0.0,
-                  axis_body=None):
+                  axis_body=None, cornering_stiffness=np.inf):
         """Add a wheel and return its index in the solver's arrays.
 
         Parameters
@@ -102,12 +112,17 @@ class WheelSolver:
             A steered wheel's own body: ``axis`` is then in its frame, so the
             rolling direction turns with it, while the contact impulse acts on
             ``body`` (the light wheel passes its tyre force to the chassis).
+        cornering_stiffness : float
+            The tyre's C_α (N/rad): sideways force per radian of slip angle, below the
+            friction circle; ``inf`` (the default) for a wheel that does not slip sideways.
         """
+        if not cornering_stiffness > 0:
+            raise ValueError(f"cornering_stiffness must be > 0 N/rad, got {cornering_stiffness!r}")
         axis = np.asarray(axis, dtype=float)
         axis = axis / np.hypot(*axis)
         values = dict(anchor=np.asarray(anchor, dtype=float), axis=axis, radius=radius,
                       inv_spin=1.0 / spin_inertia, load=load, tau_max=tau_max,
-                      position_gain=position_gain)
+                      position_gain=position_gain, compliance=1.0 / cornering_stiffness)
         for name, value in values.items():
             self._fields[name].append(value)
         self._wheel_bodies.append(body)
@@ -155,11 +170,12 @@ class WheelSolver:
         rows = _Rows(self._static, self, rec, dt)
         u = rec[:, 3:6].copy()
         rows.warm_start(u)
-        for _ in range(_ITERATIONS):
+        for _ in range(self.world.sweeps):          # Jacobi sweeps, warm started
             rows.solve(u)
         self._carry_steered_wheels(u, rows.offset)
         self.omega[:] = rows.omega
         self._warm_contact, self._warm_motor = rows.p, rows.p_motor
+        self.last_limit = rows.limit
         self.world.bodies.write(u)
 
     def body_states(self, rows=None):
@@ -216,6 +232,8 @@ class _StaticRows:
         self.r2_inv_spin = t._r2_inv_spin
         self.tau_max = t._tau_max
         self.position_gain = t._position_gain
+        self.compliance = t._compliance
+        self.soft = bool(np.any(self.compliance > 0))
 
 
 class _Rows:
@@ -249,6 +267,11 @@ class _Rows:
         self.jac = jac
         arm = moment.view(float).reshape(-1, 2)[:, ::-1]      # lever arms of the rolling, sideways rows
         k = c.split_inv_mass[:, None] + c.split_inv_moment[:, None] * arm * arm   # K = n_b/m + n_b·arm²/I
+        if c.soft:                                             # the slip-angle law as a soft row:
+            u = rec[c.body, 3:6]                               # γ = |v_l|/(C_α·dt), K_t + γ
+            rolling_speed = np.abs(np.einsum("ij,ij->i", jac[:, 0, :], u))
+            self.gamma = np.maximum(rolling_speed, SLIP_SPEED) * c.compliance / dt
+            k[:, 1] += self.gamma
         self.inv_k_held = 1.0 / k                              # wheel held by its motor
         k[:, 0] += r2_inv_spin                                 # + r_w²/I_w: the wheel's spin too
         self.inv_k_free = 1.0 / k                              # wheel turning freely
@@ -284,6 +307,8 @@ class _Rows:
         motor's torque clamped and the wheel turning freely.
         """
         speed = (self.jac @ u[self.body][:, :, None])[:, :, 0]   # J u: contact speeds, rolling and sideways
+        if self.static.soft:
+            self.rim[:, 1] = -self.gamma * self.p[:, 1]        # soft row: J u + γ P → 0, so P_t = −v_t·dt·C_α/|v_l|
         self.rim[:, 0] = self.radius * self.omega_ref
         held = friction_circle(self.p - (speed - self.rim) * self.inv_k_held, self.limit)  # P − (Ju − rim)/K
         # P_m + I_w (ω_ref − ω) + r_w ΔP_l: the motor impulse that holds the wheel at ω_ref

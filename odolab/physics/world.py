@@ -14,6 +14,7 @@ contact can transmit (μ·N).  The world owns
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,38 @@ from odolab._validate import check_finite, check_range, check_seed
 from odolab.physics.bodies import BodyBatch
 from odolab.physics.contacts import FloorTexture
 from odolab.physics.wheels import WheelSolver
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """How finely the worlds made now are solved: every ``dt`` × ``step``, every contact
+    solver's sweeps per step × ``sweeps``.  The defaults are the kit's; :func:`refined`
+    makes finer worlds, to check that a result does not depend on them."""
+
+    step: float = 1.0
+    sweeps: int = 1
+
+
+_NUMERICS = [Numerics()]
+
+
+@contextmanager
+def refined(step=0.5, sweeps=8):
+    """Within this block, worlds step ``step`` × their ``dt`` and solve contacts with ``sweeps`` × the sweeps.
+
+    >>> with refined(step=0.5, sweeps=8):
+    ...     world = World(dt=0.01)
+    >>> world.dt, world.sweeps, World(dt=0.01).dt, World(dt=0.01).sweeps
+    (0.005, 8, 0.01, 1)
+    """
+    check_range("step", step, 0.0, 1.0, low_open=True)
+    if int(sweeps) != sweeps or sweeps < 1:
+        raise ValueError(f"sweeps must be a whole number >= 1, got {sweeps!r}")
+    _NUMERICS.append(Numerics(float(step), int(sweeps)))
+    try:
+        yield _NUMERICS[-1]
+    finally:
+        _NUMERICS.pop()
 
 
 @dataclass(frozen=True)
@@ -63,7 +96,9 @@ class World:
         Regions of the floor with their own μ; a later patch wins where two overlap.
     roughness : float
         Relative standard deviation of the normal load that floor bumps cause
-        (0 = perfectly flat floor, at most 0.5).  Drawn afresh every step.
+        (0 = perfectly flat floor, at most 0.5).  Drawn afresh every ``dt`` as given,
+        also in a :func:`refined` world that steps more finely (it holds them), so that
+        a finer step meets the same bumps.
     texture : float
         Relative standard deviation of the wheels' effective rolling radius over the floor's
         texture (a fixed random field, see :class:`~odolab.physics.contacts.FloorTexture`),
@@ -72,16 +107,27 @@ class World:
         Correlation length of the texture (m), in [0.005, 1].
     seed : int
         Seed of the world's single random generator :attr:`rng`.
+    sweeps : int
+        Sweeps per step of every contact solver, in [1, 64].
     """
 
-    def __init__(self, dt=0.005, mu=0.8, patches=(), roughness=0.0, seed=0, texture=0.0, texture_length=0.05):
+    def __init__(self, dt=0.005, mu=0.8, patches=(), roughness=0.0, seed=0, texture=0.0, texture_length=0.05,
+                 sweeps=1):
         check_range("dt", dt, 0.0, 0.02, low_open=True)
         check_range("mu", mu, 0.0, 2.0, low_open=True)
         check_range("roughness", roughness, 0.0, 0.5)
         check_range("texture", texture, 0.0, 0.02)
         check_range("texture_length", texture_length, 0.005, 1.0, unit="m")
         check_seed(seed)
-        self.dt = float(dt)
+        if int(sweeps) != sweeps or not 1 <= sweeps <= 64:
+            raise ValueError(f"sweeps must be a whole number in [1, 64], got {sweeps!r}")
+        numerics = _NUMERICS[-1]
+        self.bump_period = float(dt)
+        """How long (s) the floor's bumps last: the ``dt`` asked for, however finely it is stepped."""
+        self._bumps = {}
+        self.dt = float(dt) * numerics.step
+        self.sweeps = int(sweeps) * numerics.sweeps
+        """Sweeps per step of every contact solver (× the :func:`refined` block's)."""
         self.mu = float(mu)
         self.patches = tuple(patches)
         for patch in self.patches:
@@ -101,6 +147,15 @@ class World:
         self.solvers = [self.wheels]
         """Contact solvers stepped in order: each has ``apply(dt)`` before and
         ``integrate(dt)`` after pymunk's step (the wheels', then the paws')."""
+
+    def bumps(self, shape):
+        """Standard normal draws of ``shape`` for the floor's bumps, new once every :attr:`bump_period`
+        (one set per shape: each contact solver has its own), so they do not depend on the step."""
+        period = int(np.floor(self.time / self.bump_period + 1e-9))
+        held = self._bumps.get(shape)
+        if held is None or held[0] != period:
+            held = self._bumps[shape] = (period, self.rng.standard_normal(shape))
+        return held[1]
 
     def friction_at(self, xy):
         """Friction coefficient μ of the floor at points ``xy`` (array (n, 2), m)."""

@@ -34,6 +34,12 @@ BRAKE = 1.0
 """Deceleration (m/s²) of the car computer's approach to a segment's end: v = √(2·a·remaining)."""
 SPEED_GAIN = 4.0
 """Gain of the throttle's speed feedback (dimensionless): u = (v + K·(v − v_encoders)) / (r·ω_free)."""
+RESPONSE = 0.075
+"""How long (s) the car's yaw lags its servo's slew (the servo's settling, the tyres' slip angles
+building up, the chassis's yaw inertia): the driver's turn-in leads by this much more."""
+SERVO_SETTLE = 0.02
+"""Time constant (s) of the steering servo's position loop near its target: it slews at its
+rate limit, then settles within a few of these (pymunk's joints default to 0.16 s, a soft servo)."""
 _CREEP = 0.02
 """Slowest speed (m/s) of the approach, so the car never stalls short of the end."""
 
@@ -63,7 +69,7 @@ class Steering:
 
 @dataclass(frozen=True)
 @bounded(mass=Range(0.2, 100.0, "kg"), stall_torque=Range(0.0, 100.0, "N·m", low_open=True),
-         free_speed=Range(1.0, 1000.0, "rad/s"))
+         free_speed=Range(1.0, 1000.0, "rad/s"), cornering_stiffness=Range(1.0, 100.0, "1/rad"))
 class CarBuild:
     """Mass, layout, tyres and motor of the model car (SI units).
 
@@ -71,7 +77,8 @@ class CarBuild:
     The DC motor gives ``stall_torque`` (N·m at the axle) falling linearly to 0
     at ``free_speed`` (rad/s of the axle); the throttle scales the voltage,
     and the speed controller raises it at ``throttle_rate`` (1/s) at most (a soft start;
-    it cuts it at once).
+    it cuts it at once).  A tyre's cornering stiffness is ``cornering_stiffness`` (1/rad)
+    times its load: its sideways force per radian of slip angle (rubber tyres: 10–20).
     """
 
     mass: float = 3.0
@@ -84,6 +91,7 @@ class CarBuild:
     stall_torque: float = 1.0
     free_speed: float = 80.0
     throttle_rate: float = 0.5
+    cornering_stiffness: float = 15.0
 
 
 def ackermann(delta, wheelbase, track):
@@ -102,7 +110,8 @@ class CarComputer(Computer):
     is open loop, as in the paper; the throttle holds the segment's speed from the
     encoders and brakes on the approach law v = √(2·a·remaining) (:data:`BRAKE`), so
     the car stops where its odometry says the lap ends, as a real test's car does.
-    The gyro reads the chassis's mean yaw rate over each control cycle.
+    The gyro reads the chassis's mean yaw rate over each control cycle.  Before each bend
+    the computer turns in early (:meth:`_anticipated`), as a driver does.
     """
 
     def __init__(self, cars, increments_per_rev, *, steering_belief, gyro, method="midpoint"):
@@ -124,7 +133,8 @@ class CarComputer(Computer):
         self.measured = dx / CONTROL_PERIOD                     # the encoders' speed (m/s)
         return dx, dth
 
-    def command(self, kind, remaining, sign, top, curvature):
+    def command(self, kind, remaining, sign, top, curvature, ahead):
+        curvature = self._anticipated(curvature, *ahead)
         changed = np.flatnonzero(curvature != self.curvature)
         for i in changed:
             self.robots[i].steer(self.belief.command(np.arctan(self.wheelbase[i] * curvature[i])))
@@ -132,6 +142,15 @@ class CarComputer(Computer):
         approach = np.sqrt(2 * BRAKE * np.maximum(remaining, 0.0))       # v = √(2·a·remaining)
         speed = np.minimum(top, np.maximum(approach, _CREEP))
         self.motors(np.where(kind == STRAIGHT, sign * speed, 0.0))
+
+    def _anticipated(self, curvature, left, following):
+        """The curvature to steer for: the next segment's once this one has less left (m) than the
+        car covers in half the servo's travel to it plus its response lag (:data:`RESPONSE`), as a
+        driver turns in before a bend, so that the car's turning is centred on the segments'
+        junction and each curve gets its whole turn (also the lap's last, which ends at the stop)."""
+        travel = np.abs(np.arctan(self.wheelbase * following) - np.arctan(self.wheelbase * curvature))
+        lead = np.abs(self.measured) * (travel / self.belief.rate / 2 + RESPONSE)   # v · (Δδ/(2·rate) + τ)
+        return np.where(left <= lead, following, curvature)
 
     def motors(self, speed):
         """Throttle for ``speed`` (m/s; 0 brakes to a stop): feed-forward plus the encoders' speed
@@ -200,16 +219,18 @@ class CarLikeRobot:
             pin = pymunk.PivotJoint(self.chassis, wheel, wheel.position)
             servo = pymunk.RotaryLimitJoint(self.chassis, wheel, 0.0, 0.0)
             servo.max_bias = self.steering.rate
+            servo.error_bias = float(np.exp(-1.0 / SERVO_SETTLE))   # error left after 1 s: e^(−1/τ)
             servo.max_force = self.steering.torque
             self.world.space.add(wheel, pin, servo)
             self.front.append(wheel)
             self.servos.append(servo)
             solver.add_wheel(self.chassis, tuple(kingpin), (1.0, 0.0), 0.5 * t.mean_wheel_diameter,
                                5e-5, front_load, b.rolling_resistance * front_load * 0.05,
-                               axis_body=wheel)
+                               axis_body=wheel, cornering_stiffness=b.cornering_stiffness * front_load)
         self.wheels = tuple(
             solver.add_wheel(self.chassis, (-b.cg_ahead, side * t.tread / 2), (1.0, 0.0), d / 2,
-                               b.spin_inertia, rear_load, b.rolling_resistance * rear_load * d / 2)
+                               b.spin_inertia, rear_load, b.rolling_resistance * rear_load * d / 2,
+                               cornering_stiffness=b.cornering_stiffness * rear_load)
             for side, d in ((-1.0, t.right_wheel_diameter), (1.0, t.left_wheel_diameter)))
 
     # -- driving ------------------------------------------------------------------

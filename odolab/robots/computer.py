@@ -77,13 +77,15 @@ class Computer:
         self.pose = odometry.advance(self.pose, dx, dth, self.method)
         return dx, dth
 
-    def command(self, kind, remaining, sign, top, curvature):
+    def command(self, kind, remaining, sign, top, curvature, ahead):
         """Set the actuators for the current segments (arrays (K,)).
 
         ``kind`` is :data:`~odolab.tracks.STRAIGHT`, ``TURN`` or ``PAUSE``;
-        ``remaining`` the segment's odometric amount still to go (m or rad, ≥ 0
-        until done), ``sign`` its direction (±1), ``top`` its speed (m/s or rad/s)
-        and ``curvature`` (1/m, positive to the left).
+        ``remaining`` the odometric amount still to go before the robot stands still
+        (m or rad, ≥ 0 until done), ``sign`` its direction (±1), ``top`` its speed
+        (m/s or rad/s) and ``curvature`` (1/m, positive to the left); ``ahead`` is
+        (this segment's odometric amount left, the next segment's curvature), for a
+        computer that steers into the next segment before it begins.
         """
         raise NotImplementedError
 

@@ -76,7 +76,7 @@ class DiffDriveComputer(Computer):
         self.decel = 0.5 * acceleration * self.radius.min(1)                    # m/s², with a margin
         self.axle = np.array([r.build.axle_ahead for r in robots])
 
-    def command(self, kind, remaining, sign, top, curvature):
+    def command(self, kind, remaining, sign, top, curvature, ahead):
         straight, turn = kind == STRAIGHT, kind == TURN
         decel = np.where(turn, self.decel / (self.base / 2), self.decel)
         creep = np.where(turn, _CREEP[TURN], _CREEP[STRAIGHT])

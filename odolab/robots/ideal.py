@@ -11,8 +11,9 @@ physics alone:
   the robot moves as the unicycle model of its *true* geometry says (Eqs. 3–6);
 * a car's rear wheels roll without slip; the motor's torque accelerates the car's
   mass (and the wheels' spin inertia) along its heading, and it turns on the
-  bicycle model of its true wheelbase with the true servo's steering angle,
-  reached at once.
+  bicycle model of its true wheelbase with the true servo's steering angle, which
+  slews at the servo's rate; the path's curvature follows it with the physical car's
+  response lag (:data:`~odolab.robots.carlike.RESPONSE`, a first-order lag).
 
 :class:`IdealWorld` offers the computers what a :class:`~odolab.physics.world.World`
 does (``wheels`` arrays, body states, a seeded ``rng``, ``step``), so
@@ -26,7 +27,7 @@ import numpy as np
 from odolab._validate import check_range, check_seed
 from odolab.kinematics import odometry
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
-from odolab.robots.carlike import CarBuild, CarComputer, Steering
+from odolab.robots.carlike import RESPONSE, CarBuild, CarComputer, Steering
 from odolab.robots.computer import CONTROL_PERIOD
 from odolab.robots.diffdrive import DiffDriveBuild, DiffDriveComputer
 
@@ -41,7 +42,9 @@ class _IdealWheels:
         self.torque = np.zeros(0)
         self.states = np.zeros((0, 6))          # per body: angle, x, y, vx, vy, ω of its centre
         self.speed = np.zeros(0)                # per body: speed of its reference point (m/s)
-        self.steer = np.zeros(0)                # per body: a car's steering angle δ (rad)
+        self.steer = np.zeros(0)                # per body: a car's commanded steering angle δ (rad)
+        self.servo = np.zeros(0)                # per body: the servo's angle, slewing toward δ (rad)
+        self.kappa = np.zeros(0)                # per body: the path's curvature, lagging the servo's (1/m)
 
     def add(self, n_wheels):
         """Room for ``n_wheels`` more wheels and one more body; return (wheel indices, body row)."""
@@ -49,7 +52,8 @@ class _IdealWheels:
         for name in ("omega_ref", "omega", "phi", "torque"):
             setattr(self, name, np.append(getattr(self, name), np.zeros(n_wheels)))
         self.states = np.vstack([self.states, np.zeros((1, 6))])
-        self.speed, self.steer = np.append(self.speed, 0.0), np.append(self.steer, 0.0)
+        for name in ("speed", "steer", "servo", "kappa"):
+            setattr(self, name, np.append(getattr(self, name), 0.0))
         return tuple(range(first, first + n_wheels)), len(self.states) - 1
 
     def body_states(self, rows=None):
@@ -157,7 +161,7 @@ class IdealDiffDrive:
 
 
 class IdealCar:
-    """The car's ideal twin: no slip, bicycle steering reached at once, torque drives the mass.
+    """The car's ideal twin: no slip, bicycle steering through the servo, torque drives the mass.
 
     Parameters are those of :class:`~odolab.robots.carlike.CarLikeRobot`.
     """
@@ -174,7 +178,7 @@ class IdealCar:
         world.add(self)
 
     def steer(self, command):
-        """Set the steering command u ∈ [−1, 1]: the true servo's angle, at once."""
+        """Set the steering command u ∈ [−1, 1]: the true servo slews to its angle."""
         self.world.wheels.steer[self.chassis] = self.steering.angle(command)
 
     @staticmethod
@@ -184,6 +188,7 @@ class IdealCar:
         spin = np.array([r.build.spin_inertia for r in robots])
         return {**c, "tread": np.array([r.true.tread for r in robots]),
                 "wheelbase": np.array([r.true.wheelbase for r in robots]),
+                "rate": np.array([r.steering.rate for r in robots]),
                 "mass": mass + spin * (1 / c["radius"] ** 2).sum(axis=1)}   # m + Σ I_w/r²
 
     @staticmethod
@@ -191,8 +196,11 @@ class IdealCar:
         """Advance the twins by ``dt`` s along the headings of their rear axles."""
         w, rows, radius = c["wheels"], c["rows"], c["radius"]
         speed = wheels.speed[rows] + (wheels.torque[w] / radius).sum(axis=1) / c["mass"] * dt  # m dv = Σ τ/r dt
-        kappa = np.tan(wheels.steer[rows]) / c["wheelbase"]                   # bicycle model: κ = tan δ / L
-        ds, dth = speed * dt, speed * dt * kappa
+        slew = c["rate"] * dt
+        wheels.servo[rows] += np.clip(wheels.steer[rows] - wheels.servo[rows], -slew, slew)
+        servo_kappa = np.tan(wheels.servo[rows]) / c["wheelbase"]               # bicycle model: κ = tan δ / L
+        wheels.kappa[rows] += (servo_kappa - wheels.kappa[rows]) * -np.expm1(-dt / RESPONSE)   # first-order lag
+        ds, dth = speed * dt, speed * dt * wheels.kappa[rows]
         wheels.omega[w] = np.column_stack([ds + dth * c["tread"] / 2, ds - dth * c["tread"] / 2]) / radius / dt
         wheels.phi[w] += wheels.omega[w] * dt
         _move(wheels, rows, c["offset"], ds, dth, dt)
