@@ -353,6 +353,12 @@ def _log(args):
     return text
 
 
+def _command(sub, name, summary, description, example):
+    """A subcommand with its one-line ``summary``, a ``description`` (default: the summary) and an example."""
+    return sub.add_parser(name, help=summary, description=description or summary[0].upper() + summary[1:] + ".",
+                          epilog=f"example: {example}")
+
+
 def build_parser():
     """The argument parser of the ``odolab`` command."""
     from importlib.metadata import version
@@ -362,7 +368,10 @@ def build_parser():
     diameter = _number(10.0, 1000.0, "mm")
     base = _number(50.0, 3000.0, "mm")
 
-    ls = sub.add_parser("line-spin", help="the TwinCAT paper's 1 m line and 1080° spin protocol")
+    ls = _command(sub, "line-spin", "the TwinCAT paper's 1 m line and 1080° spin protocol",
+                  "The differential-drive robot drives the 1 m line and spins 1080° each way; Eqs. (14)–(16) "
+                  "correct its wheel diameter and wheel base, and the tests are repeated.",
+                  "odolab line-spin --true-wheel-diameter-mm 99.2 --true-wheel-base-mm 561 --seed 5")
     ls.add_argument("--true-wheel-diameter-mm", type=diameter, default=101.0, metavar="D",
                     help="true diameter of both wheels (default 101.0: the paper's 1 %% error)")
     ls.add_argument("--true-right-wheel-diameter-mm", type=diameter, metavar="D",
@@ -376,7 +385,9 @@ def build_parser():
     ls.add_argument("--json", action="store_true", help="print one JSON object")
     ls.set_defaults(run=_line_spin)
 
-    um = sub.add_parser("umbmark", help="UMBmark squares (Borenstein & Feng) on the same robot")
+    um = _command(sub, "umbmark", "UMBmark squares (Borenstein & Feng) on the same robot",
+                  "Squares driven CW and CCW; the centres of gravity of their end points give E_b and E_d.",
+                  "odolab umbmark --side-m 2 --runs 5 --json")
     um.add_argument("--true-right-wheel-diameter-mm", type=diameter, default=100.2, metavar="D")
     um.add_argument("--true-left-wheel-diameter-mm", type=diameter, default=99.8, metavar="D")
     um.add_argument("--true-wheel-base-mm", type=base, default=555.0, metavar="B")
@@ -386,7 +397,10 @@ def build_parser():
     um.add_argument("--json", action="store_true")
     um.set_defaults(run=_umbmark)
 
-    lg = sub.add_parser("log", help="calibrate a recorded dataset (OptiOdom layout)")
+    lg = _command(sub, "log", "calibrate a recorded dataset (OptiOdom layout)",
+                  "A real robot's recorded runs (a shipped recording or a folder in the OptiOdom layout) "
+                  "calibrated by one method, with the end-position error before and after.",
+                  "odolab log diff/square/230620202042 --method umbmark --cross-validate")
     lg.add_argument("dataset_dir", metavar="DATASET",
                     help="a folder <id>/ with <id>_metadata.csv, or a shipped recording's name (odolab data list)")
     lg.add_argument("--method", choices=tuple(RECORDED), default="least_squares")
@@ -395,19 +409,23 @@ def build_parser():
     lg.add_argument("--json", action="store_true")
     lg.set_defaults(run=_log)
 
-    da = sub.add_parser("data", help="the real robots' recordings the kit ships (OptiOdom)",
-                        description="The OptiOdom recordings the course uses: their names, and where they are.",
-                        epilog="example: odolab data path diff/square/230620202042")
+    da = _command(sub, "data", "the real robots' recordings the kit ships (OptiOdom)",
+                  "The OptiOdom recordings the course uses: their names, and where they are.",
+                  "odolab data path diff/square/230620202042")
     da_sub = da.add_subparsers(dest="data", required=True)
-    dl = da_sub.add_parser("list", help="every recording's name")
+    dl = _command(da_sub, "list", "every recording's name", None, "odolab data list --json")
     dl.add_argument("--json", action="store_true")
     dl.set_defaults(run=_data_list)
-    dp = da_sub.add_parser("path", help="the local folder of a recording (unpacked on first use)")
+    dp = _command(da_sub, "path", "the local folder of a recording (unpacked on first use)", None,
+                  "odolab data path diff/square/230620202042")
     dp.add_argument("name", metavar="NAME", help="a name from `odolab data list`")
     dp.add_argument("--json", action="store_true")
     dp.set_defaults(run=_data_path)
 
-    be = sub.add_parser("bench", help="time the protocols; simulation vs bare pymunk stepping")
+    be = _command(sub, "bench", "time the protocols; simulation vs bare pymunk stepping",
+                  "Each protocol, app and notebook timed in one run, as ratios to a baseline measured in the "
+                  "same run; the solver's convergence; the notebooks need a source checkout.",
+                  "odolab bench --runs 10 --no-notebooks --json")
     be.add_argument("--runs", type=_count(1, 200), default=30, help="track laps per direction")
     be.add_argument("--generations", type=_count(1, 1000), default=60,
                     help="generations of the quadruped's evolutionary search (default 60)")
@@ -415,17 +433,23 @@ def build_parser():
     be.add_argument("--json", action="store_true")
     be.set_defaults(run=_bench)
 
-    paper = sub.add_parser("paper", help="recompute a paper's corrections from its own tables")
+    paper = _command(sub, "paper", "recompute a paper's corrections from its own tables", None,
+                     "odolab paper car --json")
     paper_sub = paper.add_subparsers(dest="paper", required=True)
-    tc = paper_sub.add_parser("twincat", help="Eqs. (14)–(16) from Tables 1–5 of the TwinCAT paper")
+    tc = _command(paper_sub, "twincat", "Eqs. (14)–(16) from Tables 1–5 of the TwinCAT paper", None,
+                  "odolab paper twincat --json")
     tc.add_argument("--json", action="store_true")
     tc.set_defaults(run=_paper_twincat)
-    pc = paper_sub.add_parser("car", help="Eqs. (8)–(9) from Table 1 of the car-like paper")
+    pc = _command(paper_sub, "car", "Eqs. (8)–(9) from Table 1 of the car-like paper", None,
+                  "odolab paper car --radius-m 0.7554")
     pc.add_argument("--radius-m", type=_number(0.1, 100.0, "m"), default=PAPER_RADIUS)
     pc.add_argument("--json", action="store_true")
     pc.set_defaults(run=_paper_car)
 
-    tr = sub.add_parser("track", help="the car-like robot on the stadium track, CW and CCW")
+    tr = _command(sub, "track", "the car-like robot on the stadium track, CW and CCW",
+                  "The car's servo calibrated, then laps each way; every method's E_b and E_d, judged on fresh "
+                  "laps, with paired tests.",
+                  "odolab track --true-eb 1.02 --true-ed 0.98 --runs 10 --noise none")
     tr.add_argument("--true-eb", type=_number(0.8, 1.2, ""), default=1.0351, metavar="X",
                     help="true tread / nominal tread (default: the paper's 1.0351)")
     tr.add_argument("--true-ed", type=_number(0.8, 1.2, ""), default=1.0426, metavar="Y",
@@ -443,27 +467,37 @@ def build_parser():
     tr.add_argument("--json", action="store_true")
     tr.set_defaults(run=_track)
 
-    co = sub.add_parser("course", help="the course's editions")
+    co = _command(sub, "course", "the course's editions", None, "odolab course student-edition my-class")
     co_sub = co.add_subparsers(dest="course", required=True)
-    se = co_sub.add_parser("student-edition", help="write the notebooks as a class receives them")
+    se = _command(co_sub, "student-edition", "write the notebooks as a class receives them",
+                  "The course's notebooks with every solution removed and every output cleared.",
+                  "odolab course student-edition my-class")
     se.add_argument("out_dir", metavar="OUT_DIR", help="a new or empty folder")
     se.add_argument("--json", action="store_true")
     se.set_defaults(run=_student_edition)
-    ng = co_sub.add_parser("nbgrader", help="write the course as an nbgrader course (source/ and its config)")
+    ng = _command(co_sub, "nbgrader", "write the course as an nbgrader course (source/ and its config)",
+                  "An nbgrader course from the same notebooks: answer regions, locked autograded tests with "
+                  "hidden cases drawn from a fresh course secret.",
+                  "odolab course nbgrader odometry-2027")
     ng.add_argument("course_dir", metavar="COURSE_DIR", help="a new or empty folder")
     ng.add_argument("--json", action="store_true")
     ng.set_defaults(run=_nbgrader_course)
-    cs = co_sub.add_parser("seeds", help="each student's capstone seed, to hand out (CSV)")
+    cs = _command(co_sub, "seeds", "each student's capstone seed, to hand out (CSV)", None,
+                  "odolab course seeds odometry-2027 alice bob")
     cs.add_argument("course_dir", metavar="COURSE_DIR", help="a course written by `odolab course nbgrader`")
     cs.add_argument("students", nargs="+", metavar="STUDENT_ID", help="nbgrader's student ids")
     cs.add_argument("--json", action="store_true")
     cs.set_defaults(run=_capstone_seeds)
-    td = co_sub.add_parser("tidy", help="hide the solution cells of the full edition and drop their output")
+    td = _command(co_sub, "tidy", "hide the solution cells of the full edition and drop their output", None,
+                  "odolab course tidy notebooks/03_car_on_the_track.ipynb")
     td.add_argument("notebooks", nargs="*", metavar="NOTEBOOK", help="default: every notebook of the course")
     td.add_argument("--json", action="store_true")
     td.set_defaults(run=_tidy)
 
-    qd = sub.add_parser("quadruped", help="the quadruped paper: direct calibration vs model-based odometry")
+    qd = _command(sub, "quadruped", "the quadruped paper: direct calibration vs model-based odometry",
+                  "The quadruped walks the paper's training and test walks; its legs are fitted by evolution "
+                  "(MBO) and compared with the direct speed maps.",
+                  "odolab quadruped --generations 15 --seeds 3")
     qd.add_argument("--floor", choices=sorted(FLOORS), default="carpet", help="a named floor (default carpet)")
     qd.add_argument("--floor-mu", type=_number(0.01, 2.0, ""), metavar="M",
                     help="friction coefficient of the floor (overrides --floor)")

@@ -160,7 +160,7 @@ def _control_loop(world, limit, progress, cycle):
     simulated time is shown if ``progress``; past ``limit`` s it raises.
     """
     substeps = max(1, int(round(CONTROL_PERIOD / world.dt)))
-    bar = tqdm(total=round(limit / 2), unit="sim s", disable=not progress, leave=False)
+    bar = tqdm(total=round(limit / 2), desc="simulating", unit="sim s", disable=not progress, leave=False)
     t0 = world.time
     while cycle(world.time - t0):
         world.step(substeps)

@@ -1,12 +1,14 @@
 """The command line: JSON keys, tables, and one-line errors with exit status 2."""
+import argparse
 import json
+import shlex
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from odolab.cli import main
+from odolab.cli import build_parser, main
 
 
 def _run(*args):
@@ -190,3 +192,42 @@ def test_umbmark_json_says_its_truth_seed_and_time(capsys):
     assert main(["umbmark", "--runs", "1", "--side-m", "1", "--seed", "4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["seed"] == 4 and out["elapsed_s"] > 0 and set(out["truth"]) == {"wheel_diameters_mm", "wheel_base_mm"}
+
+
+def _subcommands(parser, path=()):
+    """(command words, parser) for every subcommand, groups included."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield (*path, name), sub
+                yield from _subcommands(sub, (*path, name))
+
+
+def test_every_subcommand_has_a_description_and_an_example_that_parses():
+    commands = list(_subcommands(build_parser()))
+    assert len(commands) >= 17
+    for words, sub in commands:
+        assert sub.description and sub.description[0].isupper(), words
+        assert sub.epilog.startswith("example: odolab "), words
+        example = shlex.split(sub.epilog.removeprefix("example: odolab "))
+        assert tuple(example[:len(words)]) == words, (words, example)
+        build_parser().parse_args(example)           # argparse exits on an example that does not parse
+
+
+def test_help_shows_the_example():
+    run = _run("log", "--help")
+    assert run.returncode == 0 and "example: odolab log diff/square/" in run.stdout
+
+
+def test_every_progress_bar_is_labelled():
+    """Each tqdm bar the kit shows says what it counts (``desc``), not a bare counter."""
+    import ast
+
+    import odolab
+    calls = []
+    for path in Path(odolab.__file__).parent.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", "")) == "tqdm":
+                calls.append((path.name, {k.arg for k in node.keywords}))
+    assert len(calls) >= 3
+    assert all("desc" in keywords for _, keywords in calls), calls
