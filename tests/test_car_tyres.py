@@ -9,6 +9,7 @@ import pytest
 
 from odolab import tracks
 from odolab.drive import drive
+from odolab.experiments.steering import DT, SWEEPS, fit_circle
 from odolab.experiments.track import track_runs
 from odolab.kinematics.geometry import CarGeometry
 from odolab.physics.contacts import GRAVITY
@@ -92,9 +93,39 @@ def test_no_tyre_reaches_its_grip_below_the_speed_its_share_predicts():
                                                      (0.5, 1.2, 1.0), (3.0, 0.7, 0.8)])
 def test_noiseless_laps_turn_a_whole_turn(straight, radius, speed):
     """The driver turns in before each bend by the servo's half travel and the car's response
-    lag, so each curve gets its whole turn, also the last, which ends at the stop."""
+    lag, so each curve gets its whole turn, also the last, which ends at the stop (up to 1.5 m/s
+    on these bends, 0.3 g sideways; faster, the car runs wide: the next test)."""
     laps = track_runs(CarGeometry(), runs=1, noise="none", straight=straight, radius=radius, speed=speed)
     for lap in laps:
         heading = np.unwrap(lap.log.pose[:, 2])
         turn = np.degrees(heading[-1] - heading[0])
         assert abs(abs(turn) - 360.0) < 2.0, (lap.direction, turn)
+
+
+def _steady_radius(speed):
+    """Radius (m) of the rear axle's circle at a constant command for a 0.75 m bend, at ``speed``."""
+    world = World(dt=DT, sweeps=SWEEPS)
+    logs = drive([CarLikeRobot(world)], [tracks.circle(RADIUS, speed, 2.0)], increments_per_rev=INCREMENTS_PER_REV_CAR,
+                 steering_belief=Steering(), gyro=Gyro(world.rng, 0.0, 0.0))
+    pose, time = logs[0].pose, logs[0].time
+    speed = np.hypot(*np.diff(pose[:, :2], axis=0).T) / np.diff(time)
+    steady = np.flatnonzero(speed > 0.98 * speed.max())
+    return fit_circle(pose[steady[len(steady) // 3:], :2])[1]            # past the run-up
+
+
+def test_faster_the_car_runs_wide_as_its_tyres_slip_angles_say():
+    """At 2 m/s (0.54 g sideways) the open-loop car's circle is 1.5-2 % wider than at a crawl: each
+    tyre runs at a slip angle α = a_y / (C/load · g), and at a bend this tight (δ = 22°) equal slip
+    angles front and rear move the turning centre forward, the rear axle's radius growing to
+    L·cos(δ − α)/sin δ; rolling resistance adds a little.  A steering map fitted at one speed cannot
+    hold the lap's curvature at another, so such laps end a few degrees short, as the paper's car's did."""
+    wheelbase = CarGeometry().wheelbase
+    delta = np.arctan(wheelbase / RADIUS)
+    crawl, fast = _steady_radius(0.2), _steady_radius(2.0)
+    assert crawl == pytest.approx(RADIUS, rel=3e-3)
+    alpha = 2.0 ** 2 / fast / (CarBuild().cornering_stiffness * GRAVITY)
+    assert fast == pytest.approx(wheelbase * np.cos(delta - alpha) / np.sin(delta), rel=6e-3)
+    assert 1.01 < fast / crawl < 1.025
+    laps = track_runs(CarGeometry(), runs=1, noise="none", speed=2.0)
+    turns = [abs(np.degrees(np.unwrap(lap.log.pose[:, 2])[-1] - lap.log.pose[0, 2])) for lap in laps]
+    assert all(352.0 < t < 358.0 for t in turns), turns
