@@ -1,8 +1,8 @@
 """Model-based odometry (MBO) of He & Chen: legs, support paws and an evolutionary fit.
 
 Odometry (§4): the paws are computed from the joint-angle readings by the leg
-model (:func:`odolab.legs.paw_positions`), the lower diagonal pair is the
-support pair (:func:`odolab.legs.support_pair`), and between two readings with
+model (:func:`odolab.kinematics.legs.paw_positions`), the lower diagonal pair is the
+support pair (:func:`odolab.kinematics.legs.support_pair`), and between two readings with
 the same support pair
 
 * translation: R_trans = (f_trans + h_trans) / 2, with f_trans = P_f(t-1) − P_f(t)
@@ -11,7 +11,7 @@ the same support pair
   (the paws stand still, so the body turns the other way than they appear to);
 
 and nothing when the support pair changes.  The body-frame increments are
-dead-reckoned with :func:`odolab.odometry.integrate_body`.
+dead-reckoned with :func:`odolab.kinematics.odometry.integrate_body`.
 
 Calibration (§3.2): the 15 leg-model parameters are searched with
 :func:`scipy.optimize.differential_evolution` to minimise Eq. (4) summed over

@@ -30,7 +30,7 @@ def new_axes(width=6.0, height=4.5, **kwargs):
 
 
 def paths(ax, log, *, label_true="true path (pen)", label_odometry="odometry", odometry=None):
-    """Draw the true and the odometric path of one :class:`~odolab.tracks.DriveLog` (m).
+    """Draw the true and the odometric path of one :class:`~odolab.drive.DriveLog` (m).
 
     ``odometry`` replaces the log's own odometric poses (for example a
     re-integration with other parameters) and is drawn in the calibrated colour.

@@ -189,7 +189,7 @@ class DriveApp(_App):
     chooses the path (a circle of 0.4 m radius, the first because it drives in a quarter of a
     second of computing; a 1 m square; a 2 m line; one turn on the spot), the speed and the
     floor's μ; ``errors`` ({slider name: %}) sets the sliders before they are shown.
-    ``app.result`` holds the last :class:`~odolab.tracks.DriveLog`.
+    ``app.result`` holds the last :class:`~odolab.drive.DriveLog`.
     The preview is exact for the ideal twin: its encoders log the same counts
     whatever its true geometry (:func:`~odolab.experiments.diffdrive.ideal_counts`),
     so each slider move only re-integrates them (:func:`~odolab.experiments.diffdrive.ideal_path`).

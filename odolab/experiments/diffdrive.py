@@ -117,7 +117,7 @@ def drive_once(program, true=None, nominal=DiffDriveGeometry(), *, mu=0.8, patch
     """Drive one robot through ``program`` (see :mod:`odolab.tracks`); return its DriveLog.
 
     ``true`` is the physical geometry (default: the nominal one); ``mu``,
-    ``patches`` and ``roughness`` describe the floor (see :class:`~odolab.world.World`).
+    ``patches`` and ``roughness`` describe the floor (see :class:`~odolab.physics.world.World`).
     """
     world = World(dt=setup.dt, mu=mu, patches=patches, roughness=roughness, seed=seed,
                   texture=setup.floor.texture, texture_length=setup.floor.texture_length)

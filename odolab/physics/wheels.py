@@ -60,7 +60,7 @@ MAX_LAG = 0.02
 
 
 class WheelSolver:
-    """Every wheel/floor contact of one :class:`~odolab.world.World`.
+    """Every wheel/floor contact of one :class:`~odolab.physics.world.World`.
 
     Wheels are added with :meth:`add_wheel`; a robot sets :attr:`omega_ref`
     for its motors and reads :attr:`phi` (wheel angles, rad) through its encoders.

@@ -176,7 +176,7 @@ def write_dataset(folder, name, metadata, runs):
 
 
 def from_drive_logs(logs, nominal, increments_per_rev, side=None, every=5):
-    """Simulated :class:`~odolab.tracks.DriveLog` runs as LogRuns + LogMetadata (20 Hz).
+    """Simulated :class:`~odolab.drive.DriveLog` runs as LogRuns + LogMetadata (20 Hz).
 
     ``nominal`` is the robot's :class:`~odolab.errors.DiffDriveGeometry`; ``every``
     keeps every k-th control cycle (5 × 10 ms = the OptiOdom 50 ms period).

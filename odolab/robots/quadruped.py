@@ -45,7 +45,7 @@ class QuadrupedBuild:
 
 
 class Quadruped:
-    """A quadruped in a :class:`~odolab.world.World`.
+    """A quadruped in a :class:`~odolab.physics.world.World`.
 
     Parameters
     ----------
