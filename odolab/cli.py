@@ -218,7 +218,7 @@ def _quadruped_seeds(args, setup):
     if not args.json:
         return tables.format_seed_study(figures)
     return {"per_seed": [{**_quadruped_json(r, s), "ratios": ratios}
-                         for s, r, ratios in zip(study.seeds, study.results, figures["per_seed"])],
+                         for s, r, ratios in zip(study.seeds, study.results, figures["per_seed"], strict=True)],
             "summary": {key: figures[key] for key in ("seeds", "generations", "summary", "paired_tests")}}
 
 

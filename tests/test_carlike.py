@@ -223,7 +223,7 @@ def _preview_misses(tread, right, left, offset_deg, speed):
     nominal_laps = track_runs(n, runs=1, speed=speed, noise="none", model="kinematic")
     misses = []
     for nominal_lap, twin in zip(nominal_laps, track_runs(true, steering=steering, belief=Steering(), runs=1,
-                                                          speed=speed, noise="none", model="kinematic")):
+                                                          speed=speed, noise="none", model="kinematic"), strict=True):
         overruns = segment_overruns(nominal_lap)          # each way's own: its encoders' phases differ
         assert np.all(np.abs(overruns) < 0.05 * max(1.0, speed))   # a cycle's travel (carried on), the braking
         path = no_slip_lap(true, steering=steering, belief=Steering(), direction=twin.direction, overruns=overruns,

@@ -51,7 +51,7 @@ def test_the_student_edition_has_no_solution_and_no_output_and_runs(tmp_path):
         assert not any(editions.is_solution(c) for c in nb["cells"])
         assert all(c.get("outputs", []) == [] for c in nb["cells"])
         assert "worked_estimates" not in path.read_text(encoding="utf-8")
-    run = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", str(out), "-q", "--no-header"],
+    run = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", str(out), "-q", "--no-header", "-n", "0"],
                          cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert run.returncode == 0, run.stdout[-6000:] + run.stderr[-2000:]
     with pytest.raises(SystemExit):

@@ -39,7 +39,7 @@ def test_the_scale_factor_check_refuses_first_order_and_the_papers_printed_figur
 def test_the_error_rate_check_refuses_the_estimates_denominator():
     import math
     measured, mbo = (2050, 90, 5), (2046, -58, -2.7)
-    gap = math.hypot(*((a - b) * w for a, b, w in zip(measured, mbo, (1, 1, 10))))
+    gap = math.hypot(*((a - b) * w for a, b, w in zip(measured, mbo, (1, 1, 10), strict=True)))
     assert ex.check_table2_error_rate(gap / math.hypot(2050, 90, 50)).ok
     assert not ex.check_table2_error_rate(gap / math.hypot(2046, -58, -27)).ok    # 0.0815: MBO's norm
     assert not ex.check_table2_error_rate(0.081).ok                               # the paper's rounded rate

@@ -168,7 +168,7 @@ def test_the_car_bench_predicts_the_laps_orientation_errors_from_a_hypothesis():
     assert car.experiments == 2                               # the servo's calibration and the laps, once
     predicted = app._predicted.get_offsets()[:, 1]
     measured = [app._points[d].get_offsets()[:, 1] for d in ("cw", "ccw")]
-    for p, m in zip(predicted, measured):          # the twin neither slips nor scatters: within a degree or so
+    for p, m in zip(predicted, measured, strict=True):   # the twin neither slips nor scatters: within a degree or so
         assert abs(p - m.mean()) < 1.2 and abs(p) > 2.0
     app.errors["E_b"].value = 0.0            # no tread error: what is left, the wheels' ratio, is the same both ways
     shifted = app._predicted.get_offsets()[:, 1]

@@ -29,7 +29,7 @@ def test_integrate_equals_repeated_steps(deltas, method):
     d = np.array(deltas)
     poses = odometry.integrate(d[:, 0], d[:, 1], 0.55, method)
     pose = np.zeros(3)
-    for (right, left), expected in zip(d, poses[1:]):
+    for (right, left), expected in zip(d, poses[1:], strict=True):
         pose = odometry.step(pose, right, left, 0.55, method)
         np.testing.assert_allclose(pose, expected, atol=1e-12)
 
@@ -45,7 +45,7 @@ def test_final_pose_of_many_padded_runs_is_each_runs_last_integrated_pose(seed, 
     for i, r in enumerate(runs):
         padded[i, :len(r)] = r
     final = odometry.final_pose(padded[..., 0], padded[..., 1], 0.3, method, starts)
-    for r, s, f in zip(runs, starts, final):
+    for r, s, f in zip(runs, starts, final, strict=True):
         assert np.allclose(f, odometry.integrate(r[:, 0], r[:, 1], 0.3, method, start=tuple(s))[-1], atol=1e-12)
 
 

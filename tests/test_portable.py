@@ -65,6 +65,6 @@ def test_the_other_cpu_environment_really_changes_the_kernels():
 def test_notebooks_print_the_same_with_other_simd_and_blas_kernels_and_the_other_app_backend():
     env, _ = other_cpu_environment()
     env["ODOLAB_APP_BACKEND"] = "image"               # the suite's own run uses ipympl's canvas
-    run = subprocess.run([sys.executable, "-m", "pytest", "--nbval", "notebooks", "-q", "--no-header"],
+    run = subprocess.run([sys.executable, "-m", "pytest", "--nbval", "notebooks", "-q", "--no-header", "-n", "0"],
                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=3000)
     assert run.returncode == 0, run.stdout[-6000:] + run.stderr[-2000:]

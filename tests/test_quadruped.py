@@ -169,7 +169,7 @@ def test_direct_map_recovers_a_known_speed_map(gain_x, curve_x, gain_w):
     measured = [direct.path(true, s, 0.008)[-1] for s in speeds]
     # straight walks only move along their axis; the heading stays 0 except in turns
     measured = [np.where(np.asarray(c) != 0, m, 0.0) if c[2] == 0 else [0, 0, m[2]]
-                for c, m in zip(commands, measured)]
+                for c, m in zip(commands, measured, strict=True)]
     fitted = direct.fit(speeds, 0.008, measured)
     probe = np.array([[0.25, 0.1, 1.0], [-0.1, -0.2, 2.0]])
     assert np.allclose(fitted.speed(probe), true.speed(probe), atol=1e-9)

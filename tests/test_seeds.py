@@ -100,10 +100,10 @@ def test_cli_refuses_zero_seeds(capsys):
 
 def _assert_same_study(stored, fresh):
     assert stored["seeds"] == fresh["seeds"] and stored["generations"] == fresh["generations"]
-    for a, b in zip(stored["per_seed"], fresh["per_seed"]):
+    for a, b in zip(stored["per_seed"], fresh["per_seed"], strict=True):
         assert a.keys() == b.keys()
         assert np.allclose(list(a.values()), list(b.values()), atol=0.005), (a, b)
-    for a, b in zip(stored["paired_tests"], fresh["paired_tests"]):
+    for a, b in zip(stored["paired_tests"], fresh["paired_tests"], strict=True):
         assert (a["group"], a["baseline"], a["n"]) == (b["group"], b["baseline"], b["n"])
         assert abs(a["wins"] - b["wins"]) <= 1 and a["p"] == pytest.approx(b["p"], rel=0.2, abs=1e-6)
 

@@ -79,7 +79,7 @@ def _wheel_reference(w, states, inv_mass, inv_moment, dt):
         speeds.append(tuple(v[0] * d[0] + v[1] * d[1] + v[2] * arm
                             for d, arm in ((row["nrm"], row["arm"][0]), (row["side"], row["arm"][1]))))
     out = []
-    for i, (row, speed) in enumerate(zip(rows, speeds)):
+    for i, (row, speed) in enumerate(zip(rows, speeds, strict=True)):
         rad, inv_spin = w["radius"][i], w["inv_spin"][i]
         held = _clip_circle((row["p"][0] - (speed[0] - rad * row["omega_ref"]) / row["k"][0],
                              row["p"][1] - (speed[1] + row["gamma"] * row["p"][1]) / row["k"][1]), row["limit"])
@@ -94,7 +94,7 @@ def _wheel_reference(w, states, inv_mass, inv_moment, dt):
         dp = (new[0] - row["p"][0], new[1] - row["p"][1])
         omega = row["omega"] + (pm_c - row["p_m"]) * inv_spin - dp[0] * rad * inv_spin
         out.append((dp, new, pm_c, omega))
-    for row, (dp, *_) in zip(rows, out):
+    for row, (dp, *_) in zip(rows, out, strict=True):
         push(row, dp)
     for i, row in enumerate(rows):                              # a steered wheel moves with its kingpin
         b, a = row["b"], w["axis_body"][i]
@@ -183,7 +183,7 @@ def _paw_reference(solver, body, r, u_world, dt, iterations):
                                 [-inv_i * n * rx * ry, inv_m * n + inv_i * n * rx**2]]))
             impulse.append(_clip_circle(tuple(solver._warm[k, leg] * contact[leg]), limits[-1]))
 
-        def apply(dps):
+        def apply(dps, vel=vel, k=k, inv_m=inv_m, inv_i=inv_i):      # this robot's, bound now
             nonlocal om
             for leg, dp in enumerate(dps):
                 vel[0] += dp[0] * inv_m

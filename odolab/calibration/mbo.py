@@ -135,7 +135,7 @@ def fitness(geometry, walks, measured):
     which gives S fitness values.
     """
     total = 0.0
-    for angles, target in zip(walks, np.asarray(measured, dtype=float)):
+    for angles, target in zip(walks, np.asarray(measured, dtype=float), strict=True):
         dx, dy, dth, stretch, same = increments(geometry, angles)
         s = body_displacement(dx, dy, dth)
         error = (to_paper_units(target) - to_paper_units(s)) * WEIGHTS
@@ -167,7 +167,7 @@ class MBOFit:
 
     def moved(self, nominal=NOMINAL_LEGS):
         """{parameter name: fitted − nominal} (m or rad)."""
-        return dict(zip(PARAMETER_NAMES, self.legs.to_vector() - nominal.to_vector()))
+        return dict(zip(PARAMETER_NAMES, self.legs.to_vector() - nominal.to_vector(), strict=True))
 
 
 def calibrate(walks, measured, *, seed=0, maxiter=60, popsize=8, nominal=NOMINAL_LEGS, progress=False):

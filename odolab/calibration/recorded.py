@@ -134,7 +134,7 @@ def fit_least_squares(dataset, runs, every=10):
 
     def geometry(p):
         offset = nominal.steering_offset + (p[k + 1] if m.robot == "tricyc" else 0.0)
-        return LogGeometry(tuple(d * s for d, s in zip(nominal.wheel_diameters, p[:k])),
+        return LogGeometry(tuple(d * s for d, s in zip(nominal.wheel_diameters, p[:k], strict=True)),
                            nominal.wheel_base * p[k], offset)
 
     def residuals(p):

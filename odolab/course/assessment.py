@@ -93,7 +93,7 @@ def _same(a, b):
     if isinstance(a, str) or isinstance(b, str):
         return a == b
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
     try:
         return bool(np.allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=0, atol=1e-12))
     except (TypeError, ValueError):
@@ -108,10 +108,10 @@ def _readings(log):
     for entry in log:
         if entry.call == "umbmark":
             side, belief = entry.args["side"], entry.args["nominal"]
-            for direction, runs in zip(("cw", "ccw"), entry.measured):
+            for direction, runs in zip(("cw", "ccw"), entry.measured, strict=True):
                 out.append(("square", tracks.square(side, direction), belief, np.mean(runs, axis=0) / side, side))
         elif entry.call == "run_tests":
-            for (kind, amount, speed), trials in zip(entry.args["tests"], entry.measured):
+            for (kind, amount, speed), trials in zip(entry.args["tests"], entry.measured, strict=True):
                 program = tracks.line(amount, speed) if kind == "line" else tracks.spin(amount, speed)
                 out.append((kind, program, entry.args["nominal"], np.mean([m / o for o, m in trials]), 1.0))
     return out
@@ -140,7 +140,7 @@ def fit_diffdrive(log, nominal=DiffDriveGeometry()):
     def residuals(p):
         g = geometry(p)
         return np.concatenate([np.atleast_1d((_twin_reading(k, c, b, g, s) - m) / SIGMA[k])
-                               for (k, _, b, m, s), c in zip(readings, counts)])
+                               for (k, _, b, m, s), c in zip(readings, counts, strict=True)])
 
     fit = least_squares(residuals, np.zeros(3), x_scale=0.01, diff_step=1e-6)
     best = geometry(fit.x)
@@ -151,7 +151,7 @@ def fit_diffdrive(log, nominal=DiffDriveGeometry()):
         spread = np.full(3, np.inf)
     else:
         spread = np.sqrt(np.diag(np.linalg.pinv(fit.jac.T @ fit.jac))) * scale
-    return ({n: getattr(best, n) for n in names}, dict(zip(names, spread)))
+    return ({n: getattr(best, n) for n in names}, dict(zip(names, spread, strict=True)))
 
 
 # -- the car: the exact inversion of its laps ------------------------------------------------

@@ -179,7 +179,7 @@ def _capstone_tests(robot, estimates, key, kind):
     cells = [first] + [[f'{grade}.points["{part}"]'] for part in ("plan", "estimates")]
     return [_code(lines, _meta(f"test_{kind}_{part}", grade=True, locked=True,
                                points=assessment.POINTS[kind][part]))
-            for lines, part in zip(cells, ("log", "plan", "estimates"))]
+            for lines, part in zip(cells, ("log", "plan", "estimates"), strict=True)]
 
 
 def graded(notebook, assignment, secret):

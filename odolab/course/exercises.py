@@ -195,7 +195,7 @@ def check_table2_error_rate(answer):
     if problem is not None:
         return problem
     truth = combined_error((2050, 90, 5), (2046, -58, -2.7)) / math.hypot(*(v * w for v, w in
-                                                                             zip((2050, 90, 5), WEIGHTS)))
+                                                                             zip((2050, 90, 5), WEIGHTS, strict=True)))
     return _close(value, truth, 5e-5, "the error rate", "",
                   "‖(Δx, Δy, 10·Δθ)‖ divided by ‖(x, y, 10·θ)‖ of the measurement (not of MBO's estimate), "
                   "in mm and degrees, to four digits.")

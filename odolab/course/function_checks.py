@@ -304,9 +304,9 @@ def _awkward_stances():
 def support_pair_cases(salt=None):
     rng = _rng(5, salt)
     out = []
-    for k, (name, lift) in enumerate((("FL and HR down, the others lifted 15 mm", (0, 0.015, 0.015, 0)),
-                                      ("FR and HL down, the others lifted 15 mm", (0.015, 0, 0, 0.015)),
-                                      ("FL only 1 mm below the plane", (0, 0.001, 0.001, 0.0)))):
+    for name, lift in (("FL and HR down, the others lifted 15 mm", (0, 0.015, 0.015, 0)),
+                       ("FR and HL down, the others lifted 15 mm", (0.015, 0, 0, 0.015)),
+                       ("FL only 1 mm below the plane", (0, 0.001, 0.001, 0.0))):
         paws = _stance()
         paws[:, 2] += lift
         out.append(Case(name, (paws,), legs.support_pair(paws)))

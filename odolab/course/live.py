@@ -95,7 +95,7 @@ class LiveFigure:
         if self._hand is None:                    # the hand-set limits, as the app first drew them
             self._hand = [(None if ax.get_autoscalex_on() else ax.get_xlim(),
                            None if ax.get_autoscaley_on() else ax.get_ylim()) for ax in self.axes]
-        reframe = [(ax, hand) for ax, hand in zip(self.axes, self._hand) if not _frames(ax)]
+        reframe = [(ax, hand) for ax, hand in zip(self.axes, self._hand, strict=True) if not _frames(ax)]
         for ax, (hand_x, hand_y) in reframe:
             ax.relim(visible_only=True)
             for points in _collection_points(ax):

@@ -69,7 +69,7 @@ def test_bars(ax, kit, paper=None, title=""):
 def estimate_spread(ax, estimates, truth=None, unit=""):
     """Repeated estimates of one quantity ({label: values}): every trial as a dot, and the mean
     ± one standard deviation as an error bar, so the spread shows beside the bias."""
-    for i, (label, values) in enumerate(estimates.items()):
+    for i, values in enumerate(estimates.values()):
         v = np.asarray(values, dtype=float)
         ax.plot(np.full(v.size, i) + np.linspace(-0.12, 0.12, v.size), v, "o", ms=4, alpha=0.6,
                 color=COLORS["odometry"])
@@ -170,7 +170,7 @@ def log_paths(ax, truth, paths):
     (:func:`~odolab.experiments.recorded.odometry_paths` gives them)."""
     ax.plot(truth[:, 0], truth[:, 1], color=COLORS["true"], lw=2, label="ground truth")
     styles = (COLORS["odometry"], COLORS["calibrated"], COLORS["ccw"], COLORS["cw"], COLORS["paper"])
-    for (label, path), color in zip(paths.items(), styles):
+    for (label, path), color in zip(paths.items(), styles, strict=False):   # as many styles as it needs
         ax.plot(path[:, 0], path[:, 1], color=color, lw=1.4, ls="--", label=label)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -206,7 +206,7 @@ def gait_diagram(ax, angles, legs=None, dt=None, seconds=2.0):
     ax.fill_between(t, 0, 1, where=pair == 0, step="mid", color="0.85", transform=ax.get_xaxis_transform(),
                     label="support: FL + HR")
     styles = ("-", "--", ":", "-.")
-    for leg, (name, style) in enumerate(zip(LEGS, styles)):
+    for leg, (name, style) in enumerate(zip(LEGS, styles, strict=True)):
         ax.plot(t, paws[:, leg, 2] * 1000, ls=style, color="k" if leg in (0, 3) else COLORS["cw"], label=name)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("paw height in the body frame (mm)")
@@ -251,7 +251,7 @@ def parameter_moves(ax, moves, truth=None):
     x = np.arange(len(names))
     width = 0.8 / len(moves)
     colors = (COLORS["calibrated"], COLORS["ccw"], COLORS["cw"], COLORS["extra"], COLORS["paper"])
-    for i, ((label, move), color) in enumerate(zip(moves.items(), colors)):
+    for i, ((label, move), color) in enumerate(zip(moves.items(), colors, strict=False)):
         ax.bar(x + (i - (len(moves) - 1) / 2) * width, [move[n] * 1000 for n in names], width,
                color=color, label=label)
     if truth is not None:
@@ -287,7 +287,7 @@ def footprints(ax, log, legs=None, seconds=3.0):
     pair = support_pair(paws)
     for p, legs_of_pair in enumerate(PAIRS):
         support[np.ix_(pair == p, list(legs_of_pair))] = True
-    for leg, name in enumerate(LEGS):
+    for leg in range(len(LEGS)):
         ax.plot(wx[:, leg], wy[:, leg], color="0.75", lw=0.6)
         ax.plot(wx[support[:, leg], leg], wy[support[:, leg], leg], ".", ms=3,
                 color=COLORS["calibrated"] if leg in PAIRS[0] else COLORS["cw"])

@@ -135,10 +135,10 @@ class ExperimentRunner(_Bench):
         self._measured[m["kind"]] = m
         self.log.append(m)
         if m["kind"] == "square":
-            for name, values in zip(("square cw", "square ccw"), m["values"]):
+            for name, values in zip(("square cw", "square ccw"), m["values"], strict=True):
                 self._points[name].set_offsets(values * 1000)
             summary = ", ".join(f"{d} mean ({v[:, 0].mean() * 1000:+.1f}, {v[:, 1].mean() * 1000:+.1f}) mm"
-                                for d, v in zip(("CW", "CCW"), m["values"]))
+                                for d, v in zip(("CW", "CCW"), m["values"], strict=True))
         else:
             x = 0.0 if m["kind"] == "line" else 1.0
             self._points[m["kind"]].set_offsets(np.c_[np.full(RUNS, x), m["values"]])

@@ -43,7 +43,7 @@ def format_side_by_side(title, kit, paper):
     """The kit's table (left) and the paper's (right), row by row, same units."""
     width = len(_HEADER)
     lines = [title, f"  {'simulation':<{width}}   | paper", f"  {_HEADER}   | {_HEADER}"]
-    for k, p in zip(kit.rows(), paper.rows()):
+    for k, p in zip(kit.rows(), paper.rows(), strict=True):
         lines.append(f"  {_row(*k, kit.unit)}   | {_row(*p, paper.unit)}")
     return "\n".join(lines)
 
@@ -168,10 +168,11 @@ def format_seed_study(study):
         f" {group + '/' + short:>15}" for group in groups for short in ("GT04", "engine"))
     lines = [f"MBO's combined error over each baseline's, {study['generations']} generations: "
              "the median over the walks of the per-walk ratios", head]
-    for seed, row in zip(study["seeds"], study["per_seed"]):
-        lines.append(f"  {seed:6d}" + "".join(f" {row[k]:{w}.2f}" for k, w in zip(keys, widths)))
+    for seed, row in zip(study["seeds"], study["per_seed"], strict=True):
+        lines.append(f"  {seed:6d}" + "".join(f" {row[k]:{w}.2f}" for k, w in zip(keys, widths, strict=True)))
     for stat in ("median", "min", "max"):
-        lines.append(f"  {stat:>6}" + "".join(f" {study['summary'][k][stat]:{w}.2f}" for k, w in zip(keys, widths)))
+        lines.append(f"  {stat:>6}" + "".join(f" {study['summary'][k][stat]:{w}.2f}"
+                                                for k, w in zip(keys, widths, strict=True)))
     lines += ["Wilcoxon signed-rank, MBO against each baseline, the walks of every seed pooled",
               f"  {'walks':9} {'baseline':16} {'n':>4} {'MBO wins':>9} {'median MBO − baseline':>22} {'p':>9}"]
     names = {"direct": "GT04 direct", "direct_engine": "engine-speed map"}

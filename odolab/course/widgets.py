@@ -421,9 +421,9 @@ class TrackApp(_App):
         lines = [true_path, *paths.values()]
         if self._data is None:                          # the first result: the figure's artists
             self._draw_first(points, lines)
-        for artist, xy in zip(self._data[:len(points)], points):
+        for artist, xy in zip(self._data[:len(points)], points, strict=True):
             artist.set_offsets(xy[:, :2])
-        for artist, xy in zip(self._data[len(points):], lines):
+        for artist, xy in zip(self._data[len(points):], lines, strict=True):
             artist.set_data(xy[:, 0], xy[:, 1])
         return summary
 

@@ -258,7 +258,7 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
                   seed=int(rng.integers(2**32)))
     wear = rng.uniform(*setup.wear, len(sequences))
     robots = [Quadruped(world, tuple(c), legs=setup.legs, wear=float(w), knee_twist=setup.knee_twist)
-              for c, w in zip(centres, wear)]
+              for c, w in zip(centres, wear, strict=True)]
     sensors = JointSensors(world.rng, setup.joint_resolution, setup.joint_noise)
     schedule = [_schedule(instr) for _, instr in sequences]
     n_samples = _samples(max(s[-1] for s in schedule))
@@ -271,7 +271,7 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     current = [-1] * len(robots)
     for k in tqdm(range(n_samples), desc="walking", unit="sample", disable=not progress, leave=False):
         t = k * JOINT_PERIOD
-        for j, (robot, times) in enumerate(zip(robots, schedule)):
+        for j, (robot, times) in enumerate(zip(robots, schedule, strict=True)):
             step = _step_at(times, t)
             if step != current[j]:
                 current[j] = step

@@ -67,14 +67,14 @@ class ScatterStudy:
 
     def pooled(self):
         """One run's standard deviation per test within a session: s = √(mean of the seeds' s²)."""
-        return dict(zip(TESTS, map(float, np.sqrt(np.mean(self.per_seed ** 2, axis=0)))))
+        return dict(zip(TESTS, map(float, np.sqrt(np.mean(self.per_seed ** 2, axis=0))), strict=True))
 
     def between(self):
         """The sessions' own standard deviation per test (one-way random effects, by moments):
         s_b² = var(the seeds' means) − s²/runs, zero where that is negative."""
         within = np.array(list(self.pooled().values()))
         excess = np.var(self.offsets, axis=0, ddof=1) - within ** 2 / self.runs
-        return dict(zip(TESTS, map(float, np.sqrt(np.maximum(excess, 0.0)))))
+        return dict(zip(TESTS, map(float, np.sqrt(np.maximum(excess, 0.0))), strict=True))
 
     def of_mean(self, runs=3):
         """The standard deviation of one session's mean of ``runs`` runs: √(s²/runs + s_b²)."""
@@ -84,8 +84,8 @@ class ScatterStudy:
     def to_dict(self):
         """Plain JSON: seeds, runs, per_seed and offsets ({test: value} per seed), pooled and between."""
         return {"seeds": list(self.seeds), "runs": self.runs,
-                "per_seed": [dict(zip(TESTS, map(float, row))) for row in self.per_seed],
-                "offsets": [dict(zip(TESTS, map(float, row))) for row in self.offsets],
+                "per_seed": [dict(zip(TESTS, map(float, row), strict=True)) for row in self.per_seed],
+                "offsets": [dict(zip(TESTS, map(float, row), strict=True)) for row in self.offsets],
                 "pooled": self.pooled(), "between": self.between()}
 
     @classmethod
@@ -108,9 +108,10 @@ def scatter_study(true=ROBOT, nominal=NOMINAL, *, seed=0, seeds=2, runs=10, setu
     sds, offsets = [], []
     for s in chosen:
         results = run_tests(list(TESTS.values()), nominal, true, runs=runs, seed=s, setup=setup, model=model)
-        measured = [np.array([t.measured for t in test.trials]) * UNITS[name] for name, test in zip(TESTS, results)]
+        measured = [np.array([t.measured for t in test.trials]) * UNITS[name]
+                    for name, test in zip(TESTS, results, strict=True)]
         sds.append([np.std(m, ddof=1) for m in measured])
-        offsets.append([m.mean() - TESTS[name][1] * UNITS[name] for name, m in zip(TESTS, measured)])
+        offsets.append([m.mean() - TESTS[name][1] * UNITS[name] for name, m in zip(TESTS, measured, strict=True)])
     return ScatterStudy(chosen, runs, np.array(sds), np.array(offsets))
 
 

@@ -112,7 +112,7 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
                  gyro=Gyro(world.rng, noise.gyro_bias, noise.gyro_noise))
     sg = Stargazer(world.rng, noise.stargazer_xy, noise.stargazer_theta)
     radii, angles = [], []
-    for log, u in zip(logs, commands):
+    for log, u in zip(logs, commands, strict=True):
         _, r = fit_circle(sg.read(_steady(log))[:, :2])
         radii.append(r)
         angles.append(np.sign(u) * np.arctan(nominal.wheelbase / r))

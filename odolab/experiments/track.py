@@ -112,7 +112,7 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     origin = np.array([[0.0, SPACING * i, 0.0] for i in range(len(directions))])
     starts = sg.read(np.array([log.pose[0] for log in logs])) - origin
     ends = sg.read(np.array([log.pose[-1] for log in logs])) - origin
-    return [TrackRun(d, log, s, e, o) for d, log, s, e, o in zip(directions, logs, starts, ends, origin)]
+    return [TrackRun(d, log, s, e, o) for d, log, s, e, o in zip(directions, logs, starts, ends, origin, strict=True)]
 
 
 def segment_overruns(run, straight=1.5, radius=0.75):
@@ -271,7 +271,7 @@ def pose_errors(runs, geometry):
     starts = np.array([r.start for r in runs])
     final = cal.reintegrate(counts, starts, geometry, INCREMENTS_PER_REV_CAR)
     position = np.array([_to_track_frame(r, f[:2]) - _to_track_frame(r, r.end[:2])
-                         for r, f in zip(runs, final)])
+                         for r, f in zip(runs, final, strict=True)])
     turned = np.array([true_turn(r) for r in runs])
     orientation = (final[:, 2] - starts[:, 2]) - turned
     return PoseErrors(position, orientation, np.array([r.direction == "cw" for r in runs]))

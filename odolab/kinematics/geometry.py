@@ -130,7 +130,7 @@ class LegGeometry:
     """Zero corrections of rotator, abductor and knee, added to every reading (rad)."""
 
     def __post_init__(self):
-        for f, size in zip(fields(self), (3, 3, 2, 2, 2, 3)):
+        for f, size in zip(fields(self), (3, 3, 2, 2, 2, 3), strict=True):
             value = getattr(self, f.name)
             if np.shape(value) != (size,):
                 raise ValueError(f"{f.name} must hold {size} numbers, got {value!r}")

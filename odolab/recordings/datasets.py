@@ -80,7 +80,7 @@ def _unpack(name, files):
             continue
         data = _verified(rel, gzip.decompress(shipped.joinpath(rel + ".gz").read_bytes()), f"packaged {rel}.gz")
         target.parent.mkdir(parents=True, exist_ok=True)
-        temporary = target.with_suffix(target.suffix + ".part")
+        temporary = target.with_suffix(f"{target.suffix}.{os.getpid()}.part")    # one per process
         temporary.write_bytes(data)
         temporary.replace(target)                 # whole files only, even if two kernels unpack at once
     return root / name

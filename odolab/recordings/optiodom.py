@@ -110,21 +110,27 @@ def read_metadata(path):
     if robot not in ROBOT_TYPES:
         _fail(path, lines["type"], f"type must be one of {ROBOT_TYPES}, got {robot!r}")
     num = {k: [_number(path, lines[k], v, k) for v in fields[k]] for k in ("ngear", "encRes", "Li", "Di", "N")}
-    diameters = tuple(num["Di"])
+    _check_numbers(path, lines, robot, num)
+    diameters, runs = tuple(num["Di"]), num["N"][0]
+    side = _number(path, lines["L"], fields["L"][0], "L") if fields.get("L") else None
+    offset = _number(path, lines["Thi"], fields["Thi"][0], "Thi") if fields.get("Thi") else 0.0
+    return LogMetadata(robot, num["ngear"][0], num["encRes"][0], num["Li"][0], diameters, int(runs),
+                       side, offset)
+
+
+def _check_numbers(path, lines, robot, num):
+    """Fail on a metadata number out of its range (``num``: field → values; ``lines``: field → line)."""
+    diameters = num["Di"]
     if len(diameters) != (2 if robot == "diff" else 1):
         _fail(path, lines["Di"], f"Di needs {2 if robot == 'diff' else 1} diameter(s) for type {robot}")
     for k in ("ngear", "encRes", "Li"):
         if num[k][0] <= 0:
             _fail(path, lines[k], f"{k} must be > 0, got {num[k][0]}")
     if min(diameters) <= 0:
-        _fail(path, lines["Di"], f"Di must be > 0, got {diameters}")
+        _fail(path, lines["Di"], f"Di must be > 0, got {tuple(diameters)}")
     runs = num["N"][0]
     if runs < 1 or runs != int(runs):
         _fail(path, lines["N"], f"N must be a whole number ≥ 1, got {runs}")
-    side = _number(path, lines["L"], fields["L"][0], "L") if fields.get("L") else None
-    offset = _number(path, lines["Thi"], fields["Thi"][0], "Thi") if fields.get("Thi") else 0.0
-    return LogMetadata(robot, num["ngear"][0], num["encRes"][0], num["Li"][0], diameters, int(runs),
-                       side, offset)
 
 
 def read_run(path):
@@ -136,7 +142,7 @@ def read_run(path):
             if len(row) < 6:
                 _fail(path, i, f"expected 6 columns (time, x, y, θ and two odometry columns), got {len(row)}")
             rows.append([_number(path, i, v, name) for v, name in
-                         zip(row[:6], ("time", "x", "y", "theta", "odometry 1", "odometry 2"))])
+                         zip(row[:6], ("time", "x", "y", "theta", "odometry 1", "odometry 2"), strict=True)])
     if len(rows) < 2:
         _fail(path, len(rows) + 1, "a run needs at least two samples (is the file truncated?)")
     data = np.array(rows)

@@ -237,5 +237,5 @@ class CarLikeRobot:
     def steer(self, command):
         """Set the steering command u ∈ [−1, 1]; the servos move the wheels there."""
         right, left = ackermann(self.steering.angle(command), self.true.wheelbase, self.true.tread)
-        for servo, angle in zip(self.servos, (right, left)):
+        for servo, angle in zip(self.servos, (right, left), strict=True):
             servo.min = servo.max = float(angle)

@@ -64,7 +64,7 @@ def check_command(command, gait=Gait()):
     c = np.asarray(command, dtype=float)
     if c.shape != (3,):
         raise ValueError(f"command must be (vx, vy, omega), got {command!r}")
-    for name, value, limit in zip(("command vx", "command vy", "command omega"), c, LIMITS):
+    for name, value, limit in zip(("command vx", "command vy", "command omega"), c, LIMITS, strict=True):
         check_range(name, value, -limit, limit, unit="m/s or rad/s")
     stride = np.hypot(*np.moveaxis(_strokes(c[None], gait), -1, 0)).max() * 2
     if stride > gait.max_stride:
