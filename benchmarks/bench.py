@@ -131,7 +131,7 @@ def convergence(runs=30, generations=15):
 def _widget_interaction():
     """Seconds for one whole interaction with the track app, as the old press-Run apps measured it: a
     slider moved (now with its preview) and one lap each way re-run and redrawn in the same figure."""
-    from odolab.course.widgets import TrackApp
+    from odolab.course import TrackApp
     app = TrackApp(runs=1)
     app.run()                                          # the first run fits the steering servo once
     seconds = []
@@ -147,22 +147,19 @@ def _live_apps():
     """Per app, seconds of one slider step's preview (the ideal twin's path blitted into the live
     figure) and of the physics run that follows when the slider is released, redrawn in place:
     the code path the sliders and Run take."""
-    from odolab.course.mystery import MysteryRobot
-    from odolab.course.runner import ExperimentRunner, LapRunner
-    from odolab.course.widgets import DriveApp, LineSpinApp, TrackApp, WalkApp
+    from odolab import course
     preview, run = {}, {}
-    for name, app, slider in (("drive", DriveApp(), "wheel_base"), ("line_spin", LineSpinApp(), "wheel_base"),
-                              ("track", TrackApp(runs=1), "tread"), ("walk", WalkApp(), "lower"),
-                              ("capstone", ExperimentRunner(MysteryRobot(0)), "right_wheel_diameter"),
-                              ("capstone_car", LapRunner(MysteryRobot(0, "carlike")), "E_b")):
+    for cls in course.apps():                               # each app's demo moves the slider it declares
+        name, app = cls.NAME, cls.demo()
+        slider = app.demo_slider()
         if hasattr(app.figure.widget, "syncing_data_url"):  # ipympl, as once a browser view is up: it then
             app.figure.widget.syncing_data_url = False      # stops re-encoding a snapshot of every frame
         app.run()
         app.preview()                                       # the first preview of a path runs its twin once
         steps = iter(range(1, 100))
 
-        def move(app=app, slider=slider, steps=steps):
-            app.errors[slider].value = 0.1 * next(steps)         # the observer previews, as a drag does
+        def move(slider=slider, steps=steps):
+            slider.value = 0.1 * next(steps)                     # the observer previews, as a drag does
         preview[name] = _best(move)
         seconds = []
         for _ in range(APP_REPEAT):                         # a step, then the run its release starts

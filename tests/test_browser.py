@@ -15,6 +15,7 @@ both, so CI never skips it).
 """
 import json
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -312,10 +313,21 @@ def page(browser, lab):
             urllib.request.urlopen(request)
 
 
-APPS = [("00_start_here.ipynb", "wheel base (%)"), ("01_odometry_basics.ipynb", "wheel base (%)"),
-        ("02_line_and_spin.ipynb", "wheel base (%)"), ("04_quadruped_mbo.ipynb", "lower leg L2 (%)"),
-        ("06_mystery_robot.ipynb", "right wheel Ø (%)"), ("06_mystery_robot.ipynb", "E_b − 1: tread (%)")]
-"""Every lab's app but the track's (its own test below), and the error slider the test moves."""
+def _apps_in_notebooks():
+    """(notebook, slider) for every app a notebook builds, but the track's (its own test below): the
+    slider each app declares for its demonstration (``DEMO_SLIDER``)."""
+    from odolab import course
+    found = []
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
+        cells = json.loads(path.read_text())["cells"]
+        code = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+        found += [(path.name, cls.DEMO_SLIDER) for cls in course.apps()
+                  if cls.NAME != "track" and re.search(rf"\b{cls.__name__}\(", code)]
+    return found
+
+
+APPS = _apps_in_notebooks()
+"""Every lab's app but the track's, and the error slider the test moves."""
 
 
 @pytest.mark.parametrize(("notebook", "slider"), APPS)

@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 
 from odolab import tracks
-from odolab.course.widgets import DriveApp
+from odolab.course import DriveApp
 from odolab.experiments import drive_once
 from odolab.physics.world import FloorPatch
 

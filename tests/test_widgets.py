@@ -5,8 +5,8 @@ import re
 import numpy as np
 import pytest
 
+from odolab.course import DriveApp, TrackApp
 from odolab.course.live import BACKENDS, LiveFigure
-from odolab.course.widgets import DriveApp, TrackApp
 from odolab.drive import drive
 from odolab.robots.ideal import IdealDiffDrive, IdealWorld
 
@@ -64,7 +64,7 @@ def test_live_figure_rejects_an_unknown_backend():
 
 
 def test_line_spin_app_previews_and_reports_the_papers_percent_error():
-    from odolab.course.widgets import LineSpinApp
+    from odolab.course import LineSpinApp
     app = LineSpinApp(errors={"wheel_base": -1.0}, backend="image")
     app.test.value = "spin 360°"
     app.run()
@@ -100,7 +100,7 @@ def test_a_run_redraws_the_figure_only_when_its_data_leave_the_view(monkeypatch)
 
 def test_walk_app_previews_its_twin_and_says_what_it_cannot_walk():
     from odolab.calibration import mbo
-    from odolab.course.widgets import WalkApp
+    from odolab.course import WalkApp
     from odolab.experiments import quadruped as qx
     app = WalkApp(backend="image")
     log = app.run()
@@ -237,7 +237,7 @@ def test_a_run_tells_how_far_the_preview_ends_from_it(path):
 
 
 def test_the_track_and_line_spin_apps_tell_their_previews_miss_too():
-    from odolab.course.widgets import LineSpinApp
+    from odolab.course import LineSpinApp
     app = TrackApp(runs=1, backend="image")
     app.run()
     x, y = app.preview_path()
@@ -258,3 +258,27 @@ def test_a_bench_does_not_judge_the_learners_hypothesis():
     bench = ExperimentRunner(MysteryRobot(5), backend="image")
     bench.run()
     assert bench.status.value.startswith("run 1 · ") and "preview ends" not in bench.status.value
+
+
+def test_every_app_is_in_the_registry_in_its_own_module_and_previews_its_demo_slider():
+    """The common checks every live app passes: the registry (``odolab.course.apps()``) knows it, it
+    subclasses the public base, it lives in a module of its own (the capstone's two benches share
+    one), and after a run, moving the slider its demonstration names redraws the preview."""
+    import inspect
+
+    from odolab import course
+    from odolab.course.app import App
+    classes = course.apps()
+    assert [c.NAME for c in classes] == ["drive", "line_spin", "track", "walk", "capstone", "capstone_car"]
+    modules = {c.__module__ for c in classes}
+    assert len(modules) == len(classes) - 1 and "odolab.course.widgets" not in modules
+    for cls in classes:
+        assert issubclass(cls, App) and inspect.getmodule(cls).__name__.startswith("odolab.course.")
+        app = cls.demo()
+        slider = app.demo_slider()
+        assert slider.description == cls.DEMO_SLIDER
+        app.run()                                            # a bench previews what was measured: one run
+        before = np.asarray(app.figure.figure.canvas.buffer_rgba()).copy()
+        slider.value = slider.value + 5 * slider.step      # no event loop here: the move previews at once
+        after = np.asarray(app.figure.figure.canvas.buffer_rgba())
+        assert (before != after).any(axis=-1).sum() > 50, cls.NAME   # the frame shows the preview

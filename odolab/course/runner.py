@@ -21,9 +21,9 @@ import numpy as np
 from odolab import tracks
 from odolab.calibration import twincat
 from odolab.course import plots
+from odolab.course.app import LAYOUT, STYLE, App, percent_slider
 from odolab.course.live import LiveFigure
 from odolab.course.mystery import MysteryRobot
-from odolab.course.widgets import _LAYOUT, _STYLE, _App, percent_slider
 from odolab.errors import DiffDriveErrors
 from odolab.experiments.diffdrive import ideal_counts, ideal_path
 from odolab.experiments.track import no_slip_lap, pose_errors, segment_overruns, track_runs
@@ -45,7 +45,7 @@ def _programs(kind, amount, speed):
     return [tracks.line(amount, speed) if kind == "line" else tracks.spin(amount, speed)]
 
 
-class _Bench(_App):
+class _Bench(App):
     """What both benches share: the hypothesis stays drawn after a run, and nothing runs by itself."""
 
     def preview_miss(self):
@@ -67,6 +67,14 @@ class ExperimentRunner(_Bench):
     ``app.result`` is the last experiment's measurement; ``app.log`` every one so far.
     """
 
+    NAME = "capstone"
+    DEMO_SLIDER = "right wheel Ø (%)"
+
+    @classmethod
+    def demo(cls):
+        """The bench of the differential-drive robot of seed 0."""
+        return cls(MysteryRobot(0))
+
     def __init__(self, robot, backend=None, errors=None):
         if not isinstance(robot, MysteryRobot) or robot.kind != "diffdrive":
             raise ValueError(f"robot must be a differential-drive MysteryRobot, got {robot!r}")
@@ -74,10 +82,10 @@ class ExperimentRunner(_Bench):
         self.errors = {"right_wheel_diameter": percent_slider("right wheel Ø (%)", 0.0, -4.0, 4.0, 0.02),
                        "left_wheel_diameter": percent_slider("left wheel Ø (%)", 0.0, -4.0, 4.0, 0.02),
                        "wheel_base": percent_slider("wheel base (%)", 0.0, -6.0, 6.0, 0.02)}
-        self.experiment = w.Dropdown(options=list(EXPERIMENTS), description="experiment", style=_STYLE,
-                                     layout=_LAYOUT)
+        self.experiment = w.Dropdown(options=list(EXPERIMENTS), description="experiment", style=STYLE,
+                                     layout=LAYOUT)
         self.belief = w.Dropdown(options=["data sheet", "my hypothesis"], description="odometry believes",
-                                 style=_STYLE, layout=_LAYOUT)
+                                 style=STYLE, layout=LAYOUT)
         self.log, self._measured, self._counts = [], {}, {}
         figure = LiveFigure(1, 2, figsize=(10.0, 4.2), backend=backend)
         squares, percent = figure.axes
@@ -195,13 +203,21 @@ class LapRunner(_Bench):
     ``app.all_laps`` every one so far.
     """
 
+    NAME = "capstone_car"
+    DEMO_SLIDER = "E_b − 1: tread (%)"
+
+    @classmethod
+    def demo(cls):
+        """The lap bench of the car of seed 0."""
+        return cls(MysteryRobot(0, "carlike"))
+
     def __init__(self, robot, backend=None, errors=None):
         if not isinstance(robot, MysteryRobot) or robot.kind != "carlike":
             raise ValueError(f"robot must be a car-like MysteryRobot, got {robot!r}")
         self.robot = robot
         self.errors = {"E_b": percent_slider("E_b − 1: tread (%)", 0.0, -5.0, 5.0, 0.02),
                        "E_d": percent_slider("E_d − 1: D_R/D_L (%)", 0.0, -4.0, 4.0, 0.02)}
-        self.laps = w.IntSlider(value=2, min=1, max=10, description="laps each way", style=_STYLE, layout=_LAYOUT)
+        self.laps = w.IntSlider(value=2, min=1, max=10, description="laps each way", style=STYLE, layout=LAYOUT)
         self.log, self.all_laps, self._overruns = [], [], None
         figure = LiveFigure(figsize=(6.0, 4.2), backend=backend)
         ax = figure.axes[0]
