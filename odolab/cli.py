@@ -31,6 +31,7 @@ from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
 from odolab.recordings import datasets
 from odolab.recordings.optiodom import read_dataset
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
+from odolab.tracks import STADIUM
 
 
 def _number(low, high, unit):
@@ -44,6 +45,11 @@ def _number(low, high, unit):
             raise argparse.ArgumentTypeError(f"{text} is outside [{low:g}, {high:g}] {unit}")
         return value
     return parse
+
+
+def _within(allowed):
+    """An argparse type for a library's :class:`~odolab._validate.Range`: the CLI takes what the library does."""
+    return _number(allowed.low, allowed.high, allowed.unit)
 
 
 def _count(low, high):
@@ -454,11 +460,11 @@ def build_parser():
                     help="true tread / nominal tread (default: the paper's 1.0351)")
     tr.add_argument("--true-ed", type=_number(0.8, 1.2, ""), default=1.0426, metavar="Y",
                     help="true D_R / D_L (default: the paper's 1.0426)")
-    tr.add_argument("--straight-m", type=_number(0.0, 50.0, "m"), default=1.5, metavar="L")
-    tr.add_argument("--radius-m", type=_number(0.2, 50.0, "m"), default=0.75, metavar="R",
+    tr.add_argument("--straight-m", type=_within(STADIUM["straight"]), default=1.5, metavar="L")
+    tr.add_argument("--radius-m", type=_within(STADIUM["radius"]), default=0.75, metavar="R",
                     help="the bends' radius; at least what the steering reaches (0.64 m for the paper's car)")
     tr.add_argument("--runs", type=_count(1, 200), default=30, metavar="N", help="runs per direction")
-    tr.add_argument("--speed-mps", type=_number(0.1, 5.0, "m/s"), default=1.0, metavar="V")
+    tr.add_argument("--speed-mps", type=_within(STADIUM["speed"]), default=1.0, metavar="V")
     tr.add_argument("--noise", choices=("none", "default"), default="default")
     tr.add_argument("--steering-offset-deg", type=_number(-10.0, 10.0, "°"), default=0.0)
     tr.add_argument("--orientation", choices=("stargazer", "gyro"), default="stargazer",

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from odolab._validate import check_range
+from odolab._validate import Range, check_range
 
 STRAIGHT, TURN, PAUSE = 0, 1, 2
 """The segment kinds, as the drive loop's tables hold them."""
@@ -92,6 +92,11 @@ def square(side=4.0, direction="cw", speed=0.2, turn_rate=0.3):
     return move * 4 + (SETTLE,)
 
 
+STADIUM = {"straight": Range(0.0, 50.0, "m"), "radius": Range(0.2, 50.0, "m"), "speed": Range(0.05, 5.0, "m/s")}
+"""The stadium track's settings, declared once: what :func:`stadium`, the track protocol
+(:func:`~odolab.experiments.track.track_protocol`) and ``odolab track`` accept (m, m/s)."""
+
+
 def stadium(straight=1.5, radius=0.75, direction="ccw", speed=1.0):
     """The test track shaped like a 400 m running track, for the car-like robot.
 
@@ -100,8 +105,8 @@ def stadium(straight=1.5, radius=0.75, direction="ccw", speed=1.0):
     at ``speed`` m/s, once round.  The paper starts CCW runs heading 0 and CW
     runs heading π (Eqs. 3–4); the start pose is the experiment's business.
     """
-    check_range("straight", straight, 0.0, 100.0, unit="m")
-    check_range("radius", radius, 0.1, 100.0, unit="m")
+    for name, value in (("straight", straight), ("radius", radius), ("speed", speed)):
+        STADIUM[name].check(name, value)
     if direction not in ("cw", "ccw"):
         raise ValueError(f"direction must be 'cw' or 'ccw', got {direction!r}")
     curvature = (1.0 if direction == "ccw" else -1.0) / radius

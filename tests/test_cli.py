@@ -231,3 +231,18 @@ def test_every_progress_bar_is_labelled():
                 calls.append((path.name, {k.arg for k in node.keywords}))
     assert len(calls) >= 3
     assert all("desc" in keywords for _, keywords in calls), calls
+
+
+@pytest.mark.parametrize("option, name", [("--straight-m", "straight"), ("--radius-m", "radius"),
+                                          ("--speed-mps", "speed")])
+def test_the_track_command_takes_the_ranges_the_library_declares(option, name):
+    """One declaration (``tracks.STADIUM``): the command line refuses just outside it, as the
+    library does, and says the range."""
+    from odolab import tracks
+    allowed = tracks.STADIUM[name]
+    with pytest.raises(ValueError, match=name):                 # the track itself refuses it too
+        tracks.stadium(**{name: allowed.high * 1.01})
+    proc = _run("track", option, f"{allowed.high * 1.01:g}", "--runs", "1")
+    assert proc.returncode == 2 and f"{allowed.high:g}" in proc.stderr and "Traceback" not in proc.stderr
+    parser = build_parser()
+    assert parser.parse_args(["track", option, f"{allowed.high:g}"]) is not None

@@ -74,7 +74,7 @@ def check_reach(radius, geometry, steering):
     reach = steering.gain - abs(steering.offset)
     if reach <= 0:
         raise ValueError(f"steering offset must be smaller than its gain {steering.gain} rad, got {steering.offset}")
-    return check_range("radius", radius, geometry.wheelbase / np.tan(reach), 50.0, unit="m")
+    return check_range("radius", radius, geometry.wheelbase / np.tan(reach), tracks.STADIUM["radius"].high, unit="m")
 
 
 def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None, straight=1.5,
@@ -87,7 +87,7 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     if model not in ("physics", "kinematic"):
         raise ValueError(f"model must be 'physics' or 'kinematic', got {model!r}")
     check_positive_int("runs", runs, 500)
-    check_range("speed", speed, 0.05, 5.0, unit="m/s")
+    tracks.STADIUM["speed"].check("speed", speed)
     check_reach(radius, true, steering)
     noise = noise_setting(noise)
     belief = steering if belief is None else belief
@@ -447,10 +447,9 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
         The truth, the steering fit, the laps, each method's Calibration and its pose errors.
     """
     start = time.perf_counter()
-    check_range("straight", straight, 0.0, 50.0, unit="m")
-    check_range("radius", radius, 0.2, 50.0, unit="m")
+    for name, value in (("straight", straight), ("radius", radius), ("speed", speed)):
+        tracks.STADIUM[name].check(name, value)
     check_positive_int("runs", runs, 500)
-    check_range("speed", speed, 0.05, 5.0, unit="m/s")
     noise_setting(noise)
     if true is None:
         true = nominal.with_errors(E_b, E_d)
