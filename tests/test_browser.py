@@ -1,8 +1,9 @@
 """The course in a real browser: JupyterLab on localhost, driven by Debian's chromium.
 
-Starts JupyterLab with private Jupyter folders on a copy of the notebooks and opens,
-in chromium through playwright, every notebook that has a live app (00–04 and the
-capstone's runner): it runs all cells and, with no click, compares each app's figure on
+Starts JupyterLab with private Jupyter folders on the student edition (what a class receives:
+no solutions, no outputs) and opens, in chromium through playwright, every notebook that has a
+live app (00–04 and the capstone's runner): it runs all cells (this is the student edition's
+run: ``test_editions.py`` runs only the notebooks without an app) and, with no click, compares each app's figure on
 screen with the frame its kernel last drew: the pixels where the data artists differ from
 the still background must show the data (a view that came up after the run and asked for
 a full render once showed axes and legends only).  Then it moves an error slider of the
@@ -15,7 +16,6 @@ both, so CI never skips it).
 """
 import json
 import os
-import re
 import shutil
 import socket
 import subprocess
@@ -25,6 +25,9 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from conftest import browser_runs, notebooks_with_apps
+
+from odolab.course import editions
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -38,22 +41,16 @@ def _free_port():
 
 
 @pytest.fixture(scope="module")
-def lab(tmp_path_factory):
-    """A JupyterLab server on a copy of the notebooks; yields its URL and token."""
-    if shutil.which("chromium") is None:
-        pytest.skip("Debian's chromium is not installed (apt-get install -y chromium)")
-    pytest.importorskip("playwright")
+def lab(tmp_path_factory, pytestconfig):
+    """A JupyterLab server on the student edition, in this machine's own environment (not the
+    notebooks' other CPU and image backend of ``conftest.py``); yields its URL and token."""
+    if not browser_runs():
+        pytest.skip("Debian's chromium (apt-get install -y chromium) or playwright is missing")
     root = tmp_path_factory.mktemp("lab")
     work = root / "notebooks"
-    shutil.copytree(NOTEBOOKS, work)
-    import nbformat
-    for path in work.glob("*.ipynb"):                 # no saved outputs: what the test sees, the browser ran
-        nb = nbformat.read(path, as_version=4)
-        for cell in nb.cells:
-            if cell.cell_type == "code":
-                cell.outputs, cell.execution_count = [], None
-        nbformat.write(nb, path)
-    env = dict(os.environ)
+    editions.write_student_edition(work)              # no saved outputs: what the test sees, the browser ran
+    env = {**os.environ, **pytestconfig.own_environment}
+    env = {name: value for name, value in env.items() if value is not None}
     for name in ("config", "data", "runtime", "workspaces"):
         (root / name).mkdir()
     env.update(JUPYTER_CONFIG_DIR=str(root / "config"), JUPYTER_DATA_DIR=str(root / "data"),
@@ -316,14 +313,8 @@ def page(browser, lab):
 def _apps_in_notebooks():
     """(notebook, slider) for every app a notebook builds, but the track's (its own test below): the
     slider each app declares for its demonstration (``DEMO_SLIDER``)."""
-    from odolab import course
-    found = []
-    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
-        cells = json.loads(path.read_text())["cells"]
-        code = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
-        found += [(path.name, cls.DEMO_SLIDER) for cls in course.apps()
-                  if cls.NAME != "track" and re.search(rf"\b{cls.__name__}\(", code)]
-    return found
+    return [(name, cls.DEMO_SLIDER) for name, apps in notebooks_with_apps().items() for cls in apps
+            if cls.NAME != "track"]
 
 
 APPS = _apps_in_notebooks()

@@ -7,7 +7,8 @@ one who hands in the release untouched, and on labs 01-03 the typical wrong answ
 a flipped sign, the wrong wheel, a first-order correction, small-angle where the exact method is
 needed, and functions that call the kit's own solution; on the capstone, one who hands in the
 truth without experiments and one whose notebook edits a reading of its robot's log.  The test
-reports its own time.
+reports its own time; it runs on its own (``python -m pytest -m classroom -n 0 -rP``, README.md's
+second test command), not among the others.
 """
 import csv
 import json
@@ -114,6 +115,7 @@ def _scores(course, assignment, student):
         return {g.name: g.auto_score for g in sub.grades if g.auto_score is not None and g.name.startswith("test_")}
 
 
+@pytest.mark.classroom
 def test_a_class_is_released_autograded_fed_back_and_exported(tmp_path):
     pytest.importorskip("nbgrader")
     start = time.perf_counter()

@@ -1,5 +1,6 @@
 """The command line: JSON keys, tables, and one-line errors with exit status 2."""
 import argparse
+import functools
 import json
 import shlex
 import subprocess
@@ -115,6 +116,9 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
     def offline():
         raise ConnectionError("Failed to resolve 'raw.githubusercontent.com'\n(a long traceback)")
     monkeypatch.setattr(bench, "_quadruped_steps", offline)
+    monkeypatch.setattr(bench, "REPEAT", 1)                 # one of each: the figures' shape is tested here,
+    monkeypatch.setattr(bench, "APP_REPEAT", 1)             # not their best, and one run of each test
+    monkeypatch.setattr(bench, "line_spin_protocol", functools.partial(bench.line_spin_protocol, runs=1))
     monkeypatch.setattr(cli, "_bench_module", lambda: bench)
     # the convergence figures themselves are tested in test_convergence.py; here the one world's dt
     monkeypatch.setattr(bench, "convergence_figures", lambda runs, generations: {

@@ -1,5 +1,6 @@
 """The course's two editions: the full one keeps its solutions hidden and silent; the student
-edition has none and still runs top to bottom before anything is answered."""
+edition has none and still runs top to bottom before anything is answered (the notebooks with an
+app run in the browser test, in JupyterLab; the others here, under nbval)."""
 import json
 import re
 import subprocess
@@ -7,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import browser_runs, notebooks_with_apps
 
 from odolab import cli
 from odolab.course import editions
@@ -51,7 +53,10 @@ def test_the_student_edition_has_no_solution_and_no_output_and_runs(tmp_path):
         assert not any(editions.is_solution(c) for c in nb["cells"])
         assert all(c.get("outputs", []) == [] for c in nb["cells"])
         assert "worked_estimates" not in path.read_text(encoding="utf-8")
-    run = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", str(out), "-q", "--no-header", "-n", "0"],
+    in_the_browser = set(notebooks_with_apps()) if browser_runs() else set()   # test_browser.py runs those
+    rest = [str(path) for path in written if path.name not in in_the_browser]
+    assert rest, "every notebook has an app: this test would run none"
+    run = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", *rest, "-q", "--no-header", "-n", "0"],
                          cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert run.returncode == 0, run.stdout[-6000:] + run.stderr[-2000:]
     with pytest.raises(SystemExit):

@@ -18,6 +18,7 @@ def test_readme_starts_with_install_and_test_commands():
     install, test = _commands()
     assert "jupyter lab" in install and "notebooks/" in install
     assert '".[test]"' in test and "pytest --nbval" in test
+    assert test.endswith("&& python -m pytest -m classroom -n 0 -rP")     # the grading test, on its own
 
 
 def test_ci_runs_exactly_the_readme_test_command():
