@@ -21,8 +21,10 @@ from odolab import tracks
 from odolab.drive import drive
 from odolab.errors import DiffDriveErrors
 from odolab.experiments import quadruped as quad
+from odolab.experiments import walks as wk
 from odolab.experiments.diffdrive import line_spin_protocol
-from odolab.experiments.track import DT, estimate_spread, track_protocol, track_runs
+from odolab.experiments.laps import track_runs
+from odolab.experiments.track import DT, estimate_spread, track_protocol
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.physics.world import World, refined
 from odolab.robots.carlike import CarLikeRobot
@@ -80,8 +82,8 @@ def _diffdrive_steps(robots=9, seconds_simulated=20.0):
 
 def _quadruped_steps():
     """Robot-steps per second of the twelve training walks, and the same trunks in bare pymunk."""
-    setup = quad.WalkSetup()
-    logs, seconds = _timed(quad.walk, quad.TRAINING, setup)
+    setup = wk.WalkSetup()
+    logs, seconds = _timed(wk.walk, wk.TRAINING, setup)
     steps = (len(logs[0].angles) - 1) * int(round(0.008 / setup.dt))
     world = World(dt=setup.dt)
     for i in range(len(logs)):

@@ -14,7 +14,8 @@ from odolab import tracks
 from odolab.calibration import registry
 from odolab.drive import drive
 from odolab.experiments import recorded
-from odolab.experiments.track import laps_summary, track_runs
+from odolab.experiments.laps import track_runs
+from odolab.experiments.track import laps_summary
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.recordings.optiodom import Dataset, from_drive_logs
 from odolab.robots.ideal import IdealDiffDrive, IdealWorld

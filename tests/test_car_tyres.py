@@ -9,8 +9,8 @@ import pytest
 
 from odolab import tracks
 from odolab.drive import drive
+from odolab.experiments.laps import track_runs
 from odolab.experiments.steering import DT, SWEEPS, fit_circle
-from odolab.experiments.track import track_runs
 from odolab.kinematics.geometry import CarGeometry
 from odolab.physics.contacts import GRAVITY
 from odolab.physics.world import World

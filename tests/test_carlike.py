@@ -12,17 +12,8 @@ from odolab.calibration import carlike as cal
 from odolab.calibration.carlike import PAPER_TABLE4, paper_lap_scatter
 from odolab.course import tables
 from odolab.drive import drive
-from odolab.experiments.track import (
-    PairedTest,
-    calibrate_all,
-    no_slip_lap,
-    pose_errors,
-    segment_overruns,
-    steering_calibration,
-    track_protocol,
-    track_runs,
-    true_turn,
-)
+from odolab.experiments.laps import no_slip_lap, segment_overruns, track_runs, true_turn
+from odolab.experiments.track import PairedTest, calibrate_all, pose_errors, steering_calibration, track_protocol
 from odolab.kinematics.geometry import CarGeometry
 from odolab.physics.world import World
 from odolab.robots.carlike import CarLikeRobot, Steering

@@ -110,8 +110,8 @@ def test_track_bad_input(args, needle):
 def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(monkeypatch, capsys):
     """One part raises (as notebook 05's download did offline): its error is reported in one line, every
     other figure is still printed as JSON, and the exit status says that something failed."""
-    from odolab import cli
-    bench = cli._bench_module()
+    from odolab.cli import commands
+    bench = commands._bench_module()
 
     def offline():
         raise ConnectionError("Failed to resolve 'raw.githubusercontent.com'\n(a long traceback)")
@@ -119,11 +119,11 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
     monkeypatch.setattr(bench, "REPEAT", 1)                 # one of each: the figures' shape is tested here,
     monkeypatch.setattr(bench, "APP_REPEAT", 1)             # not their best, and one run of each test
     monkeypatch.setattr(bench, "line_spin_protocol", functools.partial(bench.line_spin_protocol, runs=1))
-    monkeypatch.setattr(cli, "_bench_module", lambda: bench)
+    monkeypatch.setattr(commands, "_bench_module", lambda: bench)
     # the convergence figures themselves are tested in test_convergence.py; here the one world's dt
     monkeypatch.setattr(bench, "convergence_figures", lambda runs, generations: {
         name: bench.World(dt=0.01).dt for name in bench.CONVERGENCE_BOUNDS})
-    assert cli.main(["bench", "--runs", "2", "--generations", "2", "--no-notebooks", "--json"]) == 1
+    assert main(["bench", "--runs", "2", "--generations", "2", "--no-notebooks", "--json"]) == 1
     figures = json.loads(capsys.readouterr().out)
     assert figures["errors"] == {"quadruped_steps": "ConnectionError: Failed to resolve 'raw.githubusercontent.com'"}
     assert figures["robot_steps_per_s"]["quadruped"] is None and figures["over_bare_pymunk"]["quadruped"] is None

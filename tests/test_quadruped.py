@@ -10,6 +10,7 @@ from scipy.optimize import least_squares
 from odolab import cli
 from odolab.calibration import direct, mbo
 from odolab.experiments import quadruped as qx
+from odolab.experiments import walks as wk
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
 from odolab.kinematics.legs import PAIRS, forward_kinematics, joint_angles, leg_frame_paw, paw_positions, support_pair
 from odolab.physics.world import World
@@ -228,13 +229,13 @@ def test_bad_leg_geometry(kwargs, match):
 
 def test_bad_floor_and_setup():
     with pytest.raises(ValueError, match="floor must be one of"):
-        qx.WalkSetup(floor="ice rink")
+        wk.WalkSetup(floor="ice rink")
     with pytest.raises(ValueError, match="floor_mu"):
-        qx.WalkSetup(floor=-0.2)
+        wk.WalkSetup(floor=-0.2)
     with pytest.raises(ValueError, match="wear"):
         Quadruped(World(), wear=0.2)
     with pytest.raises(ValueError, match="dt must divide"):
-        qx.WalkSetup(dt=0.003)
+        wk.WalkSetup(dt=0.003)
 
 
 def test_cli_rejects_bad_quadruped_input(capsys):
@@ -282,10 +283,10 @@ def test_mbo_with_the_true_legs_follows_the_robot_on_a_grippy_floor():
 
 
 def test_walks_are_deterministic():
-    seq = (("short", qx.paper_sequence(((200, 0, 30), 500))),)
-    a, b = qx.walk(seq, seed=4), qx.walk(seq, seed=4)
+    seq = (("short", wk.paper_sequence(((200, 0, 30), 500))),)
+    a, b = wk.walk(seq, seed=4), wk.walk(seq, seed=4)
     assert np.array_equal(a[0].angles, b[0].angles) and np.array_equal(a[0].measured, b[0].measured)
-    c = qx.walk(seq, seed=5)
+    c = wk.walk(seq, seed=5)
     assert not np.array_equal(a[0].angles, c[0].angles)
 
 
@@ -294,9 +295,9 @@ def test_walks_are_deterministic():
 @pytest.fixture(scope="module")
 def clean_lab():
     """Training and test walks with long lower legs, exact camera, uniform floor, no wear."""
-    setup = qx.WalkSetup(legs=NOMINAL_LEGS.perturbed(lower=0.1, zero=(0.04, 0.0, -0.05)), wear=(1.0, 1.0),
+    setup = wk.WalkSetup(legs=NOMINAL_LEGS.perturbed(lower=0.1, zero=(0.04, 0.0, -0.05)), wear=(1.0, 1.0),
                          patches=0, roughness=0.0, camera_xy=0.0, camera_theta=0.0)
-    logs = qx.walk(qx.TRAINING + qx.EXPERIMENT2[:3], setup, seed=3)
+    logs = wk.walk(wk.TRAINING + wk.EXPERIMENT2[:3], setup, seed=3)
     return logs[:12], logs[12:]
 
 
@@ -337,15 +338,15 @@ def test_protocol_on_walks_walked_before_gives_the_same_result():
 def test_joint_sensors_read_the_gearboxs_play_which_the_leg_model_lacks():
     """The simulated robot is richer than MBO's model: each joint sensor reads the motor side of
     a gearbox with play, off by half of it in the direction the joint moves."""
-    walk = [("forward", (qx.paper_instruction((200, 0, 0), 2000),))]
-    exact = qx.WalkSetup(backlash=0.0, joint_noise=0.0, joint_resolution=0.0)
-    played = qx.WalkSetup(backlash=0.02, joint_noise=0.0, joint_resolution=0.0)
-    (a,), (b,) = qx.walk(walk, exact, seed=1), qx.walk(walk, played, seed=1)
+    walk = [("forward", (wk.paper_instruction((200, 0, 0), 2000),))]
+    exact = wk.WalkSetup(backlash=0.0, joint_noise=0.0, joint_resolution=0.0)
+    played = wk.WalkSetup(backlash=0.02, joint_noise=0.0, joint_resolution=0.0)
+    (a,), (b,) = wk.walk(walk, exact, seed=1), wk.walk(walk, played, seed=1)
     gap = np.abs(b.angles - a.angles)
     moving = gap > 1e-9
     assert moving.mean() > 0.5 and np.allclose(gap[moving], 0.01)
     with pytest.raises(ValueError, match="backlash must be in"):
-        qx.WalkSetup(backlash=0.5)
+        wk.WalkSetup(backlash=0.5)
 
 
 def test_a_knee_twist_is_a_term_the_triangle_model_cannot_fit():
@@ -353,7 +354,7 @@ def test_a_knee_twist_is_a_term_the_triangle_model_cannot_fit():
     twisted legs' paws (least squares over all 15) is still off; with no twist it fits exactly."""
     rng = np.random.default_rng(4)
     q = rng.uniform([-0.4, -0.1, 0.3], [0.4, 0.2, 1.4], (200, 4, 3))
-    truth = qx.TRUE_LEGS.to_vector()
+    truth = wk.TRUE_LEGS.to_vector()
 
     def misfit(twist):
         target = forward_kinematics(truth, q, twist)
@@ -362,20 +363,20 @@ def test_a_knee_twist_is_a_term_the_triangle_model_cannot_fit():
         return np.sqrt(np.mean(fit.fun ** 2))
 
     assert misfit(0.0) < 1e-7
-    assert misfit(qx.WalkSetup().knee_twist) > 5e-4              # m: more than half a millimetre per paw
+    assert misfit(wk.WalkSetup().knee_twist) > 5e-4              # m: more than half a millimetre per paw
     with pytest.raises(ValueError, match="knee_twist must be in"):
-        qx.WalkSetup(knee_twist=1.0)
+        wk.WalkSetup(knee_twist=1.0)
 
 
 # -- the ideal twin and the footprints -------------------------------------------------------
 
 def test_the_ideal_twin_walks_the_engines_targets_with_any_legs():
-    instructions = qx.paper_sequence(((200, 0, 30), 1500))
-    angles = qx.ideal_angles(instructions)
+    instructions = wk.paper_sequence(((200, 0, 30), 1500))
+    angles = wk.ideal_angles(instructions)
     legs = NOMINAL_LEGS.perturbed(lower=0.08)
-    setup = qx.WalkSetup(legs=legs, wear=(1.0, 1.0), patches=0, roughness=0.0, backlash=0.0, knee_twist=0.0,
+    setup = wk.WalkSetup(legs=legs, wear=(1.0, 1.0), patches=0, roughness=0.0, backlash=0.0, knee_twist=0.0,
                          joint_noise=0.0, joint_resolution=1e-9)
-    (log,) = qx.walk([("twin", instructions)], setup)
+    (log,) = wk.walk([("twin", instructions)], setup)
     assert angles.shape == log.angles.shape                          # sampled as the joint sensors are
     twin, physics = mbo.displacement(legs, angles), log.true
     assert np.hypot(*(twin[:2] - physics[:2])) < 0.08 * np.hypot(*physics[:2])   # servo lag and slip only
@@ -385,8 +386,8 @@ def test_the_ideal_twin_walks_the_engines_targets_with_any_legs():
 
 
 def test_footprints_alternate_between_the_diagonal_pairs_beside_the_path():
-    (log,) = qx.walk([("forward", qx.paper_sequence(((200, 0, 0), 2000)))])
-    points, pair = qx.footprints(log)
+    (log,) = wk.walk([("forward", wk.paper_sequence(((200, 0, 0), 2000)))])
+    points, pair = wk.footprints(log)
     assert len(points) >= 8 and set(pair) == {0, 1}
     assert np.all(pair[0::2] == pair[1::2]) and np.all(pair[2::2] != pair[:-2:2])   # two paws, then the others
     assert np.all(np.abs(np.abs(points[:, 1]) - 0.08) < 0.02)         # beside the trunk, not under it

@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 
 from odolab import cli
+from odolab.cli import commands
 from odolab.experiments import quadruped as qx
 from odolab.experiments import seeds as sx
+from odolab.experiments import walks as wk
 
 TRUE = np.array([1.0, 0.0, 0.0])                   # 1 m forward, in m and rad
 
@@ -20,7 +22,7 @@ def _case(group, mbo_mm, direct_mm, engine_mm=None):
 
 
 def _result(cases):
-    return qx.QuadrupedResult(qx.WalkSetup(), (), (), tuple(cases), None, None, 0.0)
+    return qx.QuadrupedResult(wk.WalkSetup(), (), (), tuple(cases), None, None, 0.0)
 
 
 def test_median_of_ratios_and_ratio_of_medians_are_different_figures():
@@ -77,7 +79,7 @@ def test_each_seed_of_a_study_is_that_seeds_protocol(study):
 
 
 def test_cli_quadruped_seeds_json_has_per_seed_and_summary(study, monkeypatch, capsys):
-    monkeypatch.setattr(cli, "seed_study", lambda setup, seed, seeds, maxiter, progress: study)
+    monkeypatch.setattr(commands, "seed_study", lambda setup, seed, seeds, maxiter, progress: study)
     assert cli.main(["quadruped", "--seed", "4", "--seeds", "2", "--generations", "2", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [row["seed"] for row in out["per_seed"]] == [4, 5]
@@ -127,14 +129,14 @@ def test_the_stored_ablation_begins_with_what_the_kit_computes(variant):
     """Each variant's first seed: the robot without the play, without the twist, or without both."""
     stored = sx.stored()["ablation"][variant]
     assert stored["seeds"] == list(range(sx.STORED_SEEDS))
-    setup = qx.WalkSetup(**sx.ABLATION[variant])
+    setup = wk.WalkSetup(**sx.ABLATION[variant])
     fresh = sx.ratios(qx.quadruped_protocol(setup, seed=0, **sx.SEARCHES["notebook"]))
     assert np.allclose([stored["per_seed"][0][k] for k in fresh], list(fresh.values()), atol=0.005)
 
 
 def test_cli_quadruped_takes_the_two_terms_mbo_lacks(study, monkeypatch, capsys):
     seen = []
-    monkeypatch.setattr(cli, "seed_study", lambda setup, **kw: seen.append(setup) or study)
+    monkeypatch.setattr(commands, "seed_study", lambda setup, **kw: seen.append(setup) or study)
     assert cli.main(["quadruped", "--seeds", "2", "--backlash", "0", "--knee-twist", "0.05", "--json"]) == 0
     assert (seen[0].backlash, seen[0].knee_twist) == (0.0, 0.05)
     assert json.loads(capsys.readouterr().out)["per_seed"][0]["knee_twist_rad"] == 0.08   # the study's own setup

@@ -101,7 +101,7 @@ def test_a_run_redraws_the_figure_only_when_its_data_leave_the_view(monkeypatch)
 def test_walk_app_previews_its_twin_and_says_what_it_cannot_walk():
     from odolab.calibration import mbo
     from odolab.course import WalkApp
-    from odolab.experiments import quadruped as qx
+    from odolab.experiments import walks as wk
     app = WalkApp(backend="image")
     log = app.run()
     assert "MBO with the nominal legs is off by" in app.status.value
@@ -110,7 +110,7 @@ def test_walk_app_previews_its_twin_and_says_what_it_cannot_walk():
     assert len(app._paws[0].get_offsets()) and len(app._paws[1].get_offsets())      # both pairs' footprints
     app.errors["lower"].value = 4.0                           # the preview: the twin with the new legs
     x, y = app._preview.get_data()
-    expected = mbo.path(app.true_legs(), qx.ideal_angles(app.instructions()))
+    expected = mbo.path(app.true_legs(), wk.ideal_angles(app.instructions()))
     assert app._preview.get_visible() and np.allclose(np.c_[x, y], expected[:, :2])
     assert app.result is log                                  # no physics yet
     app.command["theta"].value = 90.0                         # a drive-panel change previews too

@@ -153,8 +153,8 @@ def test_non_systematic_errors_differ_from_run_to_run_with_the_seed():
 def test_the_floor_texture_moves_a_car_lap_by_millimetres():
     from dataclasses import replace
 
+    from odolab.experiments.laps import track_runs
     from odolab.experiments.steering import NOISE
-    from odolab.experiments.track import track_runs
     from odolab.kinematics.geometry import CarGeometry
     ends = {}
     for texture in (0.0, 0.005):

@@ -36,8 +36,8 @@ from scipy import optimize
 
 from odolab._validate import check_range
 from odolab.calibration.result import Calibration
-from odolab.kinematics import odometry
-from odolab.kinematics.geometry import CarGeometry, scale_factor
+from odolab.kinematics import odometry, reintegration
+from odolab.kinematics.geometry import CarGeometry
 
 
 def corrected_geometry(nominal, E_b, E_d):
@@ -194,35 +194,6 @@ def orientation_errors(E_b, E_d, straight, radius, nominal=CarGeometry(), true_m
     return path * u / nominal.tread - turn, path * u / nominal.tread + turn
 
 
-def odometry_path(counts, start, geometry, increments_per_rev, method="midpoint"):
-    """Poses (m, 3) of one run dead-reckoned with ``geometry`` from its count log (m, 2)."""
-    delta = np.diff(np.asarray(counts), axis=0) * rear_scale_factors(geometry, increments_per_rev)
-    return odometry.integrate(delta[:, 0], delta[:, 1], geometry.tread, method, start=tuple(start))
-
-
-def reintegrate(counts, starts, geometry, increments_per_rev, method="midpoint"):
-    """Final poses (n, 3) of runs re-integrated with ``geometry`` from their logged counts.
-
-    ``counts`` is a list of (m_i, 2) count logs, ``starts`` their start poses (n, 3).
-    All runs are integrated at once.
-    """
-    return _final_poses(count_steps(counts), starts, geometry, increments_per_rev, method)
-
-
-def _final_poses(steps, starts, geometry, increments_per_rev, method="midpoint"):
-    delta = steps * rear_scale_factors(geometry, increments_per_rev)
-    return odometry.final_pose(delta[..., 0], delta[..., 1], geometry.tread, method, np.asarray(starts, float))
-
-
-def count_steps(counts):
-    """Per-cycle count increments (n, m − 1, 2) of count logs (m_i, 2), a shorter run padded with zeros."""
-    longest = max(len(c) for c in counts)
-    steps = np.zeros((len(counts), longest - 1, 2))
-    for i, c in enumerate(counts):
-        steps[i, :len(c) - 1] = np.diff(np.asarray(c, dtype=float), axis=0)
-    return steps
-
-
 def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(),
                   sigma_xy=0.001, sigma_theta=np.radians(0.5), start=(1.0, 1.0)):
     """Fit E_b and E_d to every run's final pose (Stargazer ``ends``), with 95 % intervals.
@@ -234,10 +205,10 @@ def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(
     from the truth can end in a wrong minimum — start from :func:`exact`.
     """
     starts, ends = np.asarray(starts, float), np.asarray(ends, float)
-    steps = count_steps(counts)
+    steps = reintegration.count_steps(counts)
 
     def residuals(p):
-        final = _final_poses(steps, starts, corrected_geometry(nominal, *p), increments_per_rev)
+        final = reintegration.final_poses(steps, starts, corrected_geometry(nominal, *p), increments_per_rev)
         dth = odometry.wrap_angle(final[:, 2] - ends[:, 2])
         return np.concatenate([(final[:, :2] - ends[:, :2]).ravel() / sigma_xy, dth / sigma_theta])
 
@@ -253,11 +224,6 @@ def least_squares(counts, starts, ends, increments_per_rev, nominal=CarGeometry(
           "E_d": (float(e_d - half[1]), float(e_d + half[1]))}
     return Calibration("least_squares", float(e_b), float(e_d), corrected_geometry(nominal, e_b, e_d),
                        details={"ci95": ci, "nfev": int(fit.nfev)})
-
-
-def rear_scale_factors(geometry, increments_per_rev):
-    """Eq. (14) for the rear wheels (right, left): m per increment."""
-    return scale_factor([geometry.right_wheel_diameter, geometry.left_wheel_diameter], increments_per_rev)
 
 
 # -- the family's common shape: every method fits a Laps -------------------------------------

@@ -29,7 +29,8 @@ import numpy as np
 from odolab._validate import check_finite, check_seed
 from odolab.course.exercises import Check
 from odolab.experiments.diffdrive import run_tests, square_errors
-from odolab.experiments.track import steering_calibration, track_runs
+from odolab.experiments.laps import track_runs
+from odolab.experiments.track import steering_calibration
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.robots.carlike import Steering
 
@@ -129,7 +130,7 @@ class MysteryRobot:
         return cw, ccw
 
     def track(self, runs=10, straight=1.5, radius=0.75, progress=False):
-        """Laps of the stadium track each way (car): :class:`~odolab.experiments.track.TrackRun`\\ s
+        """Laps of the stadium track each way (car): :class:`~odolab.experiments.laps.TrackRun`\\ s
         with their Stargazer readings, after the steering servo's calibration (the first call
         calibrates it, an experiment of its own; later laps use that calibration, as a lab does)."""
         self._need("carlike")

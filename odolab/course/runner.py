@@ -26,7 +26,8 @@ from odolab.course.live import LiveFigure
 from odolab.course.mystery import MysteryRobot
 from odolab.errors import DiffDriveErrors
 from odolab.experiments.diffdrive import ideal_counts, ideal_path
-from odolab.experiments.track import no_slip_lap, pose_errors, segment_overruns, track_runs
+from odolab.experiments.laps import no_slip_lap, segment_overruns, track_runs
+from odolab.experiments.track import pose_errors
 
 EXPERIMENTS = {
     "line 1 m (3 runs)": ("line", 1.0, 0.2),
@@ -195,7 +196,7 @@ class LapRunner(_Bench):
     paper's own measurement: the tread's error turns the CW and the CCW laps' odometry apart
     (each lap's turns are wrong by the same factor, and they turn opposite ways), the wheels'
     ratio turns both the same way (a drift per metre driven).  The hollow markers are the ideal twin's errors for the
-    sliders' hypothesis (:func:`~odolab.experiments.track.no_slip_lap`: no slip, and a servo
+    sliders' hypothesis (:func:`~odolab.experiments.laps.no_slip_lap`: no slip, and a servo
     calibrated exactly).  The physical laps scatter, their tyres slip and their servo's
     calibration is not exact, so even the true E_b and E_d leave the markers off the laps'
     means by up to about a degree (0.3–0.9° for the robots of seeds 5, 11, 42 and 2026).  Every

@@ -9,7 +9,8 @@ import numpy as np
 from odolab.course import plots, tables
 from odolab.course.app import LAYOUT, PREVIEW, STYLE, App, percent_slider
 from odolab.course.live import LiveFigure
-from odolab.experiments.track import no_slip_lap, segment_overruns, steering_calibration, track_protocol, track_runs
+from odolab.experiments.laps import no_slip_lap, segment_overruns, track_runs
+from odolab.experiments.track import steering_calibration, track_protocol
 from odolab.kinematics.geometry import CarGeometry
 from odolab.robots.carlike import Steering
 
@@ -21,7 +22,7 @@ class TrackApp(App):
     drive panel: noise, speed, laps per direction; ``errors`` ({slider name: %}) sets the
     sliders before they are shown.  ``app.result`` holds the last
     :class:`~odolab.experiments.track.TrackResult`.  The preview is the ideal
-    twin's CCW lap, segment by segment (:func:`~odolab.experiments.track.no_slip_lap`):
+    twin's CCW lap, segment by segment (:func:`~odolab.experiments.laps.no_slip_lap`):
     the same commands from the same steering fit, no slip.
     """
 
@@ -82,7 +83,7 @@ class TrackApp(App):
 
     def preview_path(self):
         """The ideal twin's CCW lap (x, y arrays in the track frame, m) for the sliders' current values:
-        :func:`~odolab.experiments.track.no_slip_lap`, with the overruns of one twin lap per speed."""
+        :func:`~odolab.experiments.laps.no_slip_lap`, with the overruns of one twin lap per speed."""
         speed = self.speed.value
         if speed not in self._overruns:                 # one twin lap per speed, then reused
             (_, lap) = track_runs(CarGeometry(), runs=1, speed=speed, noise="none", model="kinematic")

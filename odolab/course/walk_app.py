@@ -8,7 +8,7 @@ from odolab.calibration import mbo
 from odolab.course import plots
 from odolab.course.app import LAYOUT, PREVIEW, STYLE, App, degree_slider, percent_slider
 from odolab.course.live import LiveFigure
-from odolab.experiments import quadruped as qx
+from odolab.experiments import walks as wk
 from odolab.kinematics.geometry import NOMINAL_LEGS
 from odolab.robots.gait import check_command
 
@@ -21,10 +21,10 @@ class WalkApp(App):
     walk command {C(x mm/s, y mm/s, θ °/s), T s} and the floor.  The figure shows the trunk's
     true path, MBO's odometry with the *nominal* legs (what an uncalibrated robot believes) and
     the support pairs' footprints.  The preview is the quadruped's ideal twin
-    (:func:`~odolab.experiments.quadruped.ideal_angles`): the engine's joint targets, the same
+    (:func:`~odolab.experiments.walks.ideal_angles`): the engine's joint targets, the same
     for any legs, walked by the triangle model of the sliders' legs — no slip, no servo lag, no
     knee twist or play, which is what the physics adds when it lands.
-    ``app.result`` holds the last :class:`~odolab.experiments.quadruped.WalkLog`.
+    ``app.result`` holds the last :class:`~odolab.experiments.walks.WalkLog`.
     """
 
     NAME = "walk"
@@ -35,7 +35,7 @@ class WalkApp(App):
 
     def __init__(self, seed=0, backend=None, errors=None):
         self.seed = seed
-        true = qx.TRUE_LEGS
+        true = wk.TRUE_LEGS
         nominal = NOMINAL_LEGS
         self.errors = {
             "upper": percent_slider("upper leg L1 (%)", round((true.upper[0] / nominal.upper[0] - 1) * 100, 2),
@@ -52,7 +52,7 @@ class WalkApp(App):
                             ("y", "sideways (mm/s)", 0.0, -200.0, 200.0, 10.0),
                             ("theta", "turn (°/s)", 0.0, -180.0, 180.0, 10.0),
                             ("duration", "for (s)", 2.0, 0.5, 5.0, 0.25))}   # 1 s is mostly the ramp
-        self.floor = w.Dropdown(options=list(qx.FLOORS), description="floor", style=STYLE, layout=LAYOUT)
+        self.floor = w.Dropdown(options=list(wk.FLOORS), description="floor", style=STYLE, layout=LAYOUT)
         self._angles = {}
         figure = LiveFigure(figsize=(6.0, 4.5), backend=backend)
         ax = figure.axes[0]
@@ -82,24 +82,24 @@ class WalkApp(App):
         """The walk command as one instruction, {C(x mm/s, y mm/s, θ °/s), T ms} (a ValueError if the
         gait cannot walk it)."""
         c = self.command
-        instruction = qx.paper_instruction((c["x"].value, c["y"].value, c["theta"].value),
+        instruction = wk.paper_instruction((c["x"].value, c["y"].value, c["theta"].value),
                                            c["duration"].value * 1000)
         check_command(instruction.command)
         return (instruction,)
 
     def setup(self):
-        return qx.WalkSetup(floor=self.floor.value, legs=self.true_legs())
+        return wk.WalkSetup(floor=self.floor.value, legs=self.true_legs())
 
     def simulate(self):
         """Walk the command with the sliders' legs; return its WalkLog."""
-        (log,) = qx.walk([("app", self.instructions())], self.setup(), seed=self.seed)
+        (log,) = wk.walk([("app", self.instructions())], self.setup(), seed=self.seed)
         return log
 
     def preview_path(self):
         """The ideal twin's trunk path (x, y arrays, m) for the sliders' legs."""
         instructions = self.instructions()
         if instructions not in self._angles:            # the engine's targets, once per command
-            self._angles[instructions] = qx.ideal_angles(instructions)
+            self._angles[instructions] = wk.ideal_angles(instructions)
         path = mbo.path(self.true_legs(), self._angles[instructions])
         return path[:, 0], path[:, 1]
 
@@ -109,7 +109,7 @@ class WalkApp(App):
         odometry = mbo.path(NOMINAL_LEGS, log.angles)
         self._true.set_data(log.pose[:, 0], log.pose[:, 1])
         self._odometry.set_data(odometry[:, 0], odometry[:, 1])
-        points, pair = qx.footprints(log, self.setup())
+        points, pair = wk.footprints(log, self.setup())
         for k, paws in enumerate(self._paws):
             paws.set_offsets(points[pair == k])
         miss, walked = odometry[-1] - log.true, np.hypot(*log.true[:2])

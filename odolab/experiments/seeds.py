@@ -29,7 +29,8 @@ from typing import NamedTuple
 import numpy as np
 
 from odolab._validate import check_positive_int, check_seed
-from odolab.experiments.quadruped import WalkSetup, quadruped_protocol
+from odolab.experiments.quadruped import quadruped_protocol
+from odolab.experiments.walks import WalkSetup
 
 GROUPS = ("steady", "sequence", "mixed")
 """The groups of test walks (:attr:`~odolab.experiments.quadruped.Case.group`)."""
@@ -41,7 +42,7 @@ STORED_SEEDS = 6
 """The stored studies' seeds: 0 to 5."""
 ABLATION = {"none": {"backlash": 0.0, "knee_twist": 0.0}, "play": {"knee_twist": 0.0}, "twist": {"backlash": 0.0}}
 """The stored ablation, with the notebook's search: the robot without the two terms its leg model
-lacks (:class:`~odolab.experiments.quadruped.WalkSetup`'s ``backlash`` and ``knee_twist``), with
+lacks (:class:`~odolab.experiments.walks.WalkSetup`'s ``backlash`` and ``knee_twist``), with
 the gearboxes' play only, and with the knees' twist only; with both it is the ``notebook`` study."""
 STORED = resources.files("odolab.experiments") / "quadruped_seeds.json"
 """The stored studies: {search name: :meth:`SeedStudy.to_dict`, "ablation": {variant: the same}}."""

@@ -40,10 +40,19 @@ def scale_factor(wheel_diameter, increments_per_rev):
     return np.pi * np.asarray(wheel_diameter, dtype=float) / increments_per_rev
 
 
+class _EncoderWheels:
+    """What a geometry with two encoder wheels (``right_wheel_diameter``, ``left_wheel_diameter``, m) knows."""
+
+    @property
+    def mean_wheel_diameter(self):
+        """Mean of the two encoder wheels' diameters (m): the differential drive's, the car's rear wheels."""
+        return (self.right_wheel_diameter + self.left_wheel_diameter) / 2.0
+
+
 @dataclass(frozen=True)
 @bounded(right_wheel_diameter=_DIAMETER, left_wheel_diameter=_DIAMETER,
          wheel_base=Range(0.05, 3.0, "m"))
-class DiffDriveGeometry:
+class DiffDriveGeometry(_EncoderWheels):
     """Kinematic geometry of a differential-drive robot (all in m).
 
     The defaults are the TwinCAT paper's nominal values: wheel diameter 100 mm,
@@ -54,16 +63,11 @@ class DiffDriveGeometry:
     left_wheel_diameter: float = 0.100
     wheel_base: float = 0.550
 
-    @property
-    def mean_wheel_diameter(self):
-        """Mean of both wheel diameters (m)."""
-        return (self.right_wheel_diameter + self.left_wheel_diameter) / 2.0
-
 
 @dataclass(frozen=True)
 @bounded(wheelbase=Range(0.05, 5.0, "m"), tread=Range(0.05, 5.0, "m"),
          right_wheel_diameter=_DIAMETER, left_wheel_diameter=_DIAMETER)
-class CarGeometry:
+class CarGeometry(_EncoderWheels):
     """Kinematic geometry of the car (m): the car paper's nominal values by default.
 
     ``wheelbase`` L (rear to front axle), ``tread`` b (between the rear
@@ -74,11 +78,6 @@ class CarGeometry:
     tread: float = 0.30
     right_wheel_diameter: float = 0.1005
     left_wheel_diameter: float = 0.1005
-
-    @property
-    def mean_wheel_diameter(self):
-        """Mean rear wheel diameter (m)."""
-        return (self.right_wheel_diameter + self.left_wheel_diameter) / 2.0
 
     @property
     def rear_axle(self):
