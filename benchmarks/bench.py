@@ -24,7 +24,8 @@ from odolab.experiments import quadruped as quad
 from odolab.experiments import walks as wk
 from odolab.experiments.diffdrive import line_spin_protocol
 from odolab.experiments.laps import track_runs
-from odolab.experiments.track import DT, estimate_spread, track_protocol
+from odolab.experiments.steering import DT
+from odolab.experiments.track import estimate_spread, track_protocol
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.physics.world import World, refined
 from odolab.robots.carlike import CarLikeRobot

@@ -85,3 +85,14 @@ def test_the_readme_gives_the_command_that_wrote_the_pins():
     header = (ROOT / "binder" / "constraints.txt").read_text(encoding="utf-8").splitlines()[:6]
     (command,) = [line.strip("# ").strip() for line in header if line.lstrip("# ").startswith("pip-compile ")]
     assert f"pip install pip-tools && {command}`" in readme
+
+
+def test_the_readmes_package_map_names_every_module():
+    """Each module of the package is named (``name.py`` or ``name``) in README.md's map of it."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = text.index("\nodolab/\n")
+    block = text[start:text.index("```", start)]
+    missing = [str(p.relative_to(ROOT)) for p in sorted((ROOT / "odolab").rglob("*.py"))
+               if p.name not in ("__init__.py", "__main__.py")
+               and not re.search(rf"(?<![\w.]){re.escape(p.stem)}(\.py)?\b", block)]
+    assert not missing, f"README.md's package map does not name {missing}"
