@@ -112,3 +112,10 @@ def test_recorded_methods_are_deterministic(name):
 def test_every_method_has_a_label_and_a_colour(family):
     for entry in family.values():
         assert entry.label and entry.color.startswith("#") and len(entry.color) == 7
+
+
+@pytest.mark.parametrize("family", [registry.TRACK, registry.RECORDED])
+def test_every_method_says_what_it_fits(family):
+    """Each registered fit has a docstring (the four recorded-log fits had none)."""
+    for name, entry in family.items():
+        assert (entry.fit.__doc__ or "").strip(), f"{name}: {entry.fit.__qualname__} has no docstring"

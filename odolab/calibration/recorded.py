@@ -90,6 +90,21 @@ def _true_turn(run):
 
 
 def fit_umbmark(dataset, runs):
+    """UMBmark on recorded squares: Borenstein & Feng's formulas from the final position errors
+    of the CW and the CCW runs (the first and second half of ``runs``) against the ground truth.
+
+    Parameters
+    ----------
+    dataset : odolab.recordings.optiodom.Dataset
+        A square dataset (its metadata gives the side, m, and the nominal geometry).
+    runs : list of LogRun
+        The runs to fit, CW then CCW, as many of each.
+
+    Returns
+    -------
+    LogGeometry
+        The corrected wheel diameters (m) and wheel base (m).
+    """
     side = square_side(dataset)
     cw, ccw = halves(runs, dataset.path)
     m = dataset.metadata
@@ -100,6 +115,23 @@ def fit_umbmark(dataset, runs):
 
 
 def fit_heading_inversion(dataset, runs):
+    """The CW and CCW squares' true heading changes inverted exactly: each is linear in the mean
+    encoder counts n, θ = π(D_R·n_R − D_L·n_L)/(N·b) with N increments per revolution, so the two
+    give D_R/b and D_L/b by a 2 × 2 solve (:func:`~odolab.calibration.carlike.solve_headings`),
+    the mean diameter kept nominal.
+
+    Parameters
+    ----------
+    dataset : odolab.recordings.optiodom.Dataset
+        A square dataset.
+    runs : list of LogRun
+        CW runs then CCW runs, as many of each.
+
+    Returns
+    -------
+    LogGeometry
+        Wheel diameters (m) and wheel base (m).
+    """
     square_side(dataset)
     cw, ccw = halves(runs, dataset.path)
     m = dataset.metadata
@@ -110,6 +142,22 @@ def fit_heading_inversion(dataset, runs):
 
 
 def fit_line_spin(dataset, runs):
+    """The TwinCAT paper's two corrections on recorded runs: the straight runs' mean %Error
+    scales both diameters (Eq. 15), then the spins' mean %Error with the scaled diameters
+    corrects the wheel base (Eq. 16).
+
+    Parameters
+    ----------
+    dataset : odolab.recordings.optiodom.Dataset
+        A dataset with straight runs (true turn under 0.5 rad) and spins (over 2 rad).
+    runs : list of LogRun
+        The runs to fit.
+
+    Returns
+    -------
+    LogGeometry
+        Wheel diameters (m) and wheel base (m).
+    """
     m = dataset.metadata
     nominal = nominal_geometry(m)
     lines = [r for r in runs if abs(_true_turn(r)) < 0.5]
@@ -128,6 +176,24 @@ def fit_line_spin(dataset, runs):
 
 
 def fit_least_squares(dataset, runs, every=10):
+    """Every ``every``-th sample of every run and each run's final position (weighted by
+    :data:`END_WEIGHT`) against the ground truth, fitted with ``scipy.optimize.least_squares``:
+    scales of the diameters and of the wheel base, and for the tricycle its steering offset.
+
+    Parameters
+    ----------
+    dataset : odolab.recordings.optiodom.Dataset
+        Any recorded dataset (differential drive or tricycle).
+    runs : list of LogRun
+        The runs to fit.
+    every : int
+        Keep one sample in this many along each run.
+
+    Returns
+    -------
+    LogGeometry
+        Wheel diameters (m), wheel base (m) and steering offset (rad).
+    """
     m = dataset.metadata
     nominal = nominal_geometry(m)
     k = len(nominal.wheel_diameters)
