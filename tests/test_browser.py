@@ -261,7 +261,9 @@ def _assert_shows_its_data(app, kernel, name, timeout_s=10.0):
                 continue
             data = np.abs(full.astype(int) - still).max(axis=-1) > 40           # the data artists' pixels
             like_data = np.abs(screen - full).max(axis=-1) <= 40
-            scores.append((like_data[data].mean() if data.any() else 1.0, int(data.sum()), like_data.mean()))
+            like_still = np.abs(screen - still).max(axis=-1) <= 40        # a failure's clue: no data drawn?
+            scores.append((like_data[data].mean() if data.any() else 1.0, int(data.sum()), like_data.mean(),
+                           like_still[data].mean() if data.any() else 0.0))
         best = max(scores, default=None)
         if os.environ.get("ODOLAB_SCREENSHOTS"):                                # a folder: look at them
             folder = Path(os.environ["ODOLAB_SCREENSHOTS"])
@@ -272,7 +274,8 @@ def _assert_shows_its_data(app, kernel, name, timeout_s=10.0):
             return
         app.page.wait_for_timeout(250)
     pytest.fail(f"{name}: {timeout_s} s after Run All the app's figure does not show its data "
-                f"(of the data's pixels, fraction on screen, count; fraction of all pixels alike): {best}")
+                f"(of the data's pixels, fraction on screen, count; fraction of all pixels alike; of the data's "
+                f"pixels, fraction showing the still background instead): {best}")
 
 
 def _no_errors(page):

@@ -1,5 +1,6 @@
 """The apps: a run gives a result, re-enables its button, and follows the sliders; a slider move
 previews the ideal twin's path at once, in the same figure, without running the physics."""
+import io
 import re
 
 import numpy as np
@@ -173,6 +174,25 @@ def test_a_full_render_asked_for_by_the_browser_shows_the_moving_artists():
     line.set_data([0, 1], [1, 0])
     live.blit()                                                 # and a blit after it still moves the data
     assert _vermillion_pixels(live.figure.canvas) > 200
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_saving_a_live_figure_leaves_its_later_frames_as_a_full_render_draws_them(backend):
+    """A learner may save an app's figure (or ipympl make its first frame: a savefig): a saving
+    render draws the moving artists itself, and kept as the background it showed every later
+    blit the data twice and a moved line also where it was (seen: a browser's first look, CI).
+    PDF and SVG, whose canvases keep no pixels, raised AttributeError from matplotlib."""
+    live = LiveFigure(backend=backend)
+    (line,) = live.axes[0].plot([0, 1], [0, 1], color="#D55E00", lw=4, animated=True)
+    live.axes[0].set(xlim=(0, 1), ylim=(0, 1))
+    live.draw()
+    for fmt in ("png", "pdf", "svg"):
+        live.figure.savefig(io.BytesIO(), format=fmt)
+    line.set_data([0, 1], [0.9, 0.9])
+    live.blit()
+    blitted = np.asarray(live.figure.canvas.buffer_rgba()).copy()
+    live.draw()                                                 # a full render of the same state
+    assert np.array_equal(blitted, np.asarray(live.figure.canvas.buffer_rgba()))
 
 
 def test_the_track_apps_titles_and_labels_fit_in_its_figure():

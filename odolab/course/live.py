@@ -78,9 +78,14 @@ class LiveFigure:
         """After every full render, ours or one a browser's view asks ipympl for (its first frame,
         a refresh, a resize): keep the still artists as the background and paint the moving ones,
         which a full render leaves out, before the frame is sent.  Every full render lays the figure
-        out anew (titles and labels set after the first one get their room); a blit never moves it."""
+        out anew (titles and labels set after the first one get their room); a blit never moves it.
+        A saving render (``savefig``, or ipympl's first frame) draws the moving artists itself and
+        sends nothing: kept as the background, it would show the data twice, and a moved artist
+        also where it was, in every later blit."""
+        if event.canvas.is_saving():
+            return
         self._background = event.canvas.copy_from_bbox(self.figure.bbox)
-        self._paint_animated(event.renderer)      # (savefig's layout pass renders with drawing disabled)
+        self._paint_animated(event.renderer)
         self._whole_frame()
 
     def _paint_animated(self, renderer):
