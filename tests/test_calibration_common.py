@@ -15,24 +15,28 @@ from odolab.calibration import registry
 from odolab.drive import drive
 from odolab.experiments import recorded
 from odolab.experiments.laps import track_runs
-from odolab.experiments.track import laps_summary
+from odolab.experiments.track import calibrate_all, laps_summary
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 from odolab.recordings.optiodom import Dataset, from_drive_logs
 from odolab.robots.ideal import IdealDiffDrive, IdealWorld
 
 TRUTH = {"E_b": 1.006, "E_d": 1.004}
 """The car's injected errors: small, so a first-order method's own error is small too."""
-TRACK_TOLERANCE = {"exact": 2e-4, "least_squares": 2e-4, "paper": 1.5e-3, "small_angle": 1.5e-3}
+TRACK_TOLERANCE = {"exact": 2e-4, "gyro_exact": 2e-4, "least_squares": 2e-4, "paper": 1.5e-3, "small_angle": 1.5e-3}
 """How close each method comes on ideal laps (|estimate − truth| in E_b and E_d)."""
 TRUE_ROBOT = DiffDriveGeometry(0.1003, 0.0998, 0.553)
 """The recorded robot's truth: wheels +0.3 % and −0.2 %, wheel base +0.55 %."""
 
 
 @functools.lru_cache(maxsize=None)
-def _ideal_laps():
+def _ideal_runs():
     nominal = CarGeometry()
-    runs = track_runs(nominal.with_errors(**TRUTH), nominal, runs=1, noise="none", model="kinematic")
-    return laps_summary(runs, nominal, 1.5, 0.75)
+    return track_runs(nominal.with_errors(**TRUTH), nominal, runs=1, noise="none", model="kinematic")
+
+
+def _ideal_laps(name="exact"):
+    """The ideal laps as method ``name`` fits them: with its own heading source."""
+    return laps_summary(_ideal_runs(), CarGeometry(), 1.5, 0.75, registry.TRACK[name].headings)
 
 
 @functools.lru_cache(maxsize=None)
@@ -56,13 +60,13 @@ RECORDED_PATH = {"umbmark": "square", "heading_inversion": "square", "least_squa
 
 @pytest.mark.parametrize("name", [n for n in registry.TRACK if n != "uncalibrated"])
 def test_track_methods_recover_the_injected_truth_on_ideal_laps(name):
-    c = registry.TRACK[name].fit(_ideal_laps())
+    c = registry.TRACK[name].fit(_ideal_laps(name))
     assert abs(c.E_b - TRUTH["E_b"]) < TRACK_TOLERANCE[name]
     assert abs(c.E_d - TRUTH["E_d"]) < TRACK_TOLERANCE[name]
 
 
 def test_uncalibrated_is_the_nominal_geometry():
-    c = registry.TRACK["uncalibrated"].fit(_ideal_laps())
+    c = registry.TRACK["uncalibrated"].fit(_ideal_laps("uncalibrated"))
     assert (c.E_b, c.E_d, c.geometry) == (1.0, 1.0, CarGeometry())
 
 
@@ -98,7 +102,7 @@ def test_an_unknown_method_is_named_with_the_choices():
 
 @pytest.mark.parametrize("name", list(registry.TRACK))
 def test_track_methods_are_deterministic(name):
-    a, b = (registry.TRACK[name].fit(_ideal_laps()) for _ in range(2))
+    a, b = (registry.TRACK[name].fit(_ideal_laps(name)) for _ in range(2))
     assert (a.E_b, a.E_d) == (b.E_b, b.E_d)
 
 
@@ -106,6 +110,21 @@ def test_track_methods_are_deterministic(name):
 def test_recorded_methods_are_deterministic(name):
     a, b = (recorded.calibrate(_ideal_dataset(RECORDED_PATH[name]), name) for _ in range(2))
     assert a.geometry == b.geometry
+
+
+def test_each_track_method_fits_the_laps_with_its_own_headings_unless_told():
+    """``gyro_exact`` is the exact inversion on the gyro's headings (it was added beside the
+    registry by hand, so the figures' colours had no entry for it); an ``orientation`` given
+    to ``calibrate_all`` is every method's."""
+    own, gyro = calibrate_all(_ideal_runs(), CarGeometry(), 1.5, 0.75), _ideal_laps("gyro_exact")
+    assert registry.TRACK["gyro_exact"].headings == "gyro" and gyro.turn != _ideal_laps("exact").turn
+    assert (own["gyro_exact"].E_b, own["gyro_exact"].E_d) == (registry.TRACK["exact"].fit(gyro).E_b,
+                                                              registry.TRACK["exact"].fit(gyro).E_d)
+    assert all(c.method == name for name, c in own.items())
+    told = calibrate_all(_ideal_runs(), CarGeometry(), 1.5, 0.75, orientation="stargazer")
+    assert told["gyro_exact"].E_b == own["exact"].E_b
+    with pytest.raises(ValueError, match="orientation must be"):
+        calibrate_all(_ideal_runs(), CarGeometry(), 1.5, 0.75, orientation="compass")
 
 
 @pytest.mark.parametrize("family", [registry.TRACK, registry.RECORDED])

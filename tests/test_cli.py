@@ -218,6 +218,15 @@ def test_every_subcommand_has_a_description_and_an_example_that_parses():
         build_parser().parse_args(example)           # argparse exits on an example that does not parse
 
 
+def test_help_says_what_each_registered_method_fits():
+    """The registry's labels (they were in no table, legend or help) name every method's fit."""
+    from odolab.calibration.registry import RECORDED, TRACK
+    for command, family in (("track", TRACK), ("log", RECORDED)):
+        text = " ".join(_run(command, "--help").stdout.split())
+        for name, entry in family.items():
+            assert f"{name}: {entry.label}" in text, (command, name)
+
+
 def test_help_shows_the_example():
     run = _run("log", "--help")
     assert run.returncode == 0 and "example: odolab log diff/square/" in run.stdout

@@ -5,7 +5,8 @@ and the command line offers them, all from these tables; the common tests
 (``tests/test_calibration_common.py``) check every entry.
 
 * :data:`TRACK`: the car paper's family, fitted to the laps of the stadium track
-  (``fit(laps)`` with a :class:`~odolab.calibration.carlike.Laps`);
+  (``fit(laps)`` with a :class:`~odolab.calibration.carlike.Laps` whose heading changes come
+  from the method's ``headings``: the Stargazer's readings, or the onboard gyro's integral);
 * :data:`RECORDED`: methods for recorded runs of a real (or exported) robot
   (``fit(dataset, runs)`` returning a :class:`~odolab.calibration.recorded.LogGeometry`).
 """
@@ -21,13 +22,16 @@ from odolab.calibration import carlike, recorded
 class Method:
     """A registered method: its fit function, a label for tables and legends, a colour.
 
-    ``diff_only`` marks a method that needs a differential drive (two driven wheels).
+    ``diff_only`` marks a method that needs a differential drive (two driven wheels);
+    ``headings`` says where a track method's true heading changes come from (``"stargazer"``
+    or ``"gyro"``, :func:`~odolab.experiments.track.laps_summary`).
     """
 
     fit: Callable
     label: str
     color: str
     diff_only: bool = False
+    headings: str = "stargazer"
 
 
 # Okabe–Ito colours (safe for colour-blind readers), the same for a method in every figure.
@@ -37,6 +41,8 @@ TRACK = {
     "paper": Method(carlike.fit_paper, "orientation errors, Eqs. (8)–(9)", "#CC79A7"),
     "exact": Method(carlike.fit_exact, "orientation errors, exact inversion", "#0072B2"),
     "least_squares": Method(carlike.fit_least_squares, "least squares on final poses", "#009E73"),
+    "gyro_exact": Method(carlike.fit_exact, "orientation errors, exact inversion, gyro headings", "#56B4E9",
+                         headings="gyro"),
 }
 """The car paper's family: fit(laps) -> Calibration."""
 

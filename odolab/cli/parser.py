@@ -9,12 +9,17 @@ import argparse
 import math
 
 from odolab.calibration.carlike import PAPER_RADIUS
-from odolab.calibration.registry import RECORDED
+from odolab.calibration.registry import RECORDED, TRACK
 from odolab.cli import commands
 from odolab.experiments.walks import FLOORS, WalkSetup
 from odolab.tracks import STADIUM
 
 DESCRIPTION = "The command line: ``odolab …`` or ``python -m odolab …``."
+
+
+def _methods_help(family):
+    """The registry's methods of ``family``, each with what it fits (``Method.label``)."""
+    return "; ".join(f"{name}: {entry.label}" for name, entry in family.items()).replace("%", "%%")
 
 
 def _number(low, high, unit):
@@ -126,7 +131,7 @@ def _recordings(sub):
                   "odolab log diff/square/230620202042 --method umbmark --cross-validate", run=commands.log)
     lg.add_argument("dataset_dir", metavar="DATASET",
                     help="a folder <id>/ with <id>_metadata.csv, or a shipped recording's name (odolab data list)")
-    lg.add_argument("--method", choices=tuple(RECORDED), default="least_squares")
+    lg.add_argument("--method", choices=tuple(RECORDED), default="least_squares", help=_methods_help(RECORDED))
     lg.add_argument("--cross-validate", action="store_true",
                     help="also fit without each CW/CCW pair (or run) and test on it")
 
@@ -168,7 +173,7 @@ def _track(sub):
     """The car-like robot on the stadium track."""
     tr = _command(sub, "track", "the car-like robot on the stadium track, CW and CCW",
                   "The car's servo calibrated, then laps each way; every method's E_b and E_d, judged on fresh "
-                  "laps, with paired tests.",
+                  "laps, with paired tests. The methods: " + _methods_help(TRACK) + ".",
                   "odolab track --true-eb 1.02 --true-ed 0.98 --runs 10 --noise none", run=commands.track)
     tr.add_argument("--true-eb", type=_number(0.8, 1.2, ""), default=1.0351, metavar="X",
                     help="true tread / nominal tread (default: the paper's 1.0351)")
@@ -181,8 +186,9 @@ def _track(sub):
     tr.add_argument("--speed-mps", type=_within(STADIUM["speed"]), default=1.0, metavar="V")
     tr.add_argument("--noise", choices=("none", "default"), default="default")
     tr.add_argument("--steering-offset-deg", type=_number(-10.0, 10.0, "°"), default=0.0)
-    tr.add_argument("--orientation", choices=("stargazer", "gyro"), default="stargazer",
-                    help="where the orientation errors come from")
+    tr.add_argument("--orientation", choices=("stargazer", "gyro"), default=None,
+                    help="where every method's orientation errors come from (default: each method's own, "
+                         "the gyro's for gyro_exact)")
     tr.add_argument("--seed", type=_count(0, 2**32 - 1), default=0, metavar="S")
 
 

@@ -11,6 +11,7 @@
 """
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, replace
 from typing import NamedTuple
@@ -108,6 +109,8 @@ def laps_summary(runs, nominal, straight, radius, orientation="stargazer"):
     ``orientation`` is where the true heading changes come from: the Stargazer's start and
     end readings (``"stargazer"``) or the gyro's integral (``"gyro"``).
     """
+    if orientation not in ("stargazer", "gyro"):
+        raise ValueError(f"orientation must be 'stargazer' or 'gyro', got {orientation!r}")
     cw = [r for r in runs if r.direction == "cw"]
     ccw = [r for r in runs if r.direction == "ccw"]
     if not cw or not ccw:
@@ -126,10 +129,15 @@ def laps_summary(runs, nominal, straight, radius, orientation="stargazer"):
                     np.array([_end_unwrapped(r) for r in runs]))
 
 
-def calibrate_all(runs, nominal, straight, radius, orientation="stargazer"):
-    """Every method of the registry's ``TRACK`` family on the same runs; a dict by name."""
-    laps = laps_summary(runs, nominal, straight, radius, orientation)
-    return {name: entry.fit(laps) for name, entry in TRACK.items()}
+def calibrate_all(runs, nominal, straight, radius, orientation=None):
+    """Every method of the registry's ``TRACK`` family on the same runs; a dict by name.
+
+    Each method fits the laps with its own heading source (``Method.headings``), or every
+    method with ``orientation`` (``"stargazer"`` or ``"gyro"``) where it is given.
+    """
+    laps = functools.cache(lambda headings: laps_summary(runs, nominal, straight, radius, headings))
+    return {name: replace(entry.fit(laps(orientation or entry.headings)), method=name)
+            for name, entry in TRACK.items()}
 
 
 def _odometric_turn(runs, geometry):
@@ -230,7 +238,7 @@ class TrackResult:
 
 
 def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30, speed=1.0,
-                   noise="default", seed=0, steering_offset=0.0, orientation="stargazer",
+                   noise="default", seed=0, steering_offset=0.0, orientation=None,
                    nominal=CarGeometry(), true=None, steering_fit=None, progress=False, model="physics",
                    one_world=False):
     """The car paper's protocol: steering calibration, N + N laps, every method, the evaluation.
@@ -251,8 +259,9 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
         Seeds every random draw.
     steering_offset : float
         The servo's offset error (rad).
-    orientation : {"stargazer", "gyro"}
-        Where the laps' orientation errors come from.
+    orientation : {None, "stargazer", "gyro"}
+        Where every method's orientation errors come from; None: each method's own
+        (``Method.headings``: the Stargazer's, the gyro's for ``gyro_exact``).
     nominal, true : CarGeometry
         The computer's belief, and (replacing ``E_b``/``E_d``, for per-wheel errors) the car.
     steering_fit : SteeringFit, optional
@@ -297,8 +306,6 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
     else:
         laps, fresh = (drive_laps(runs, s) for s in seeds[1:])
     calibrations = calibrate_all(laps, nominal, straight, radius, orientation)
-    gyro = cal.fit_exact(laps_summary(laps, nominal, straight, radius, "gyro"))     # the same, on gyro headings
-    calibrations["gyro_exact"] = replace(gyro, method="gyro_exact")
     errors = {name: pose_errors(fresh, c.geometry) for name, c in calibrations.items()}
     return TrackResult(truth, straight, radius, fit, tuple(laps), tuple(fresh), calibrations,
                        errors, time.perf_counter() - start)
@@ -334,7 +341,7 @@ def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0
     ``(sizes, {"E_b": {method: residuals}, "E_d": {method: residuals}})``.
     """
     nominal = CarGeometry()
-    methods = [m for m in TRACK if m != "uncalibrated"]
+    methods = [m for m, entry in TRACK.items() if m != "uncalibrated" and entry.headings == "stargazer"]
     out = {"E_b": {m: [] for m in methods}, "E_d": {m: [] for m in methods}}
     for size in sizes:
         truth = {"E_b": 1 + size, "E_d": 1 + size}
