@@ -259,3 +259,32 @@ def test_the_track_command_takes_the_ranges_the_library_declares(option, name):
     assert proc.returncode == 2 and f"{allowed.high:g}" in proc.stderr and "Traceback" not in proc.stderr
     parser = build_parser()
     assert parser.parse_args(["track", option, f"{allowed.high:g}"]) is not None
+
+
+def test_every_result_gives_its_json_through_one_to_dict():
+    """What ``--json`` prints is the result's own ``to_dict()`` (the CLI adds only what it was
+    asked: seeds, the truth it was given); every one is strict JSON, no NaN."""
+    from odolab.calibration import twincat
+    from odolab.calibration.carlike import paper_car
+    from odolab.calibration.result import Calibration
+    from odolab.experiments import line_spin_protocol
+    from odolab.experiments.track import track_protocol
+    from odolab.kinematics.geometry import DiffDriveGeometry
+    results = [twincat.paper_corrections(), paper_car(0.8),
+               track_protocol(runs=2, noise="none", model="kinematic"),
+               line_spin_protocol(DiffDriveGeometry(0.1002, 0.1002, 0.552), runs=1, model="kinematic")]
+    for result in results:
+        json.dumps(result.to_dict(), allow_nan=False)
+    assert results[1].to_dict()["radius_m"] == 0.8
+    assert results[2].to_dict()["runs_per_direction"] == 2 and results[3].to_dict()["runs"] == 1
+    assert Calibration("m", 1.0, None, None).to_dict() == {
+        "method": "m", "E_b": 1.0, "E_d": None, "final_pos_rms_before_m": None, "final_pos_rms_after_m": None}
+
+
+def test_the_clis_json_is_the_results_own(capsys):
+    from odolab.calibration import twincat
+    from odolab.calibration.carlike import paper_car
+    for words, result in ((["paper", "car", "--radius-m", "0.8"], paper_car(0.8)),
+                          (["paper", "twincat"], twincat.paper_corrections())):
+        assert main([*words, "--json"]) == 0
+        assert json.loads(capsys.readouterr().out) == json.loads(json.dumps(result.to_dict()))

@@ -349,6 +349,17 @@ class PaperCar:
     E_b_range: tuple
     rmse_rows: dict
     notes: tuple
+    radius: float = PAPER_RADIUS
+    """The track's curve radius ρ assumed (m): the paper does not give it."""
+
+    def to_dict(self):
+        """The recomputation as JSON (``odolab paper car --json``): °, beside Table 2's values."""
+        c = self.calibration
+        return {"E_b": c.E_b, "E_d": c.E_d, "alpha_deg": float(np.degrees(c.alpha)),
+                "beta_deg": float(np.degrees(c.beta)), "radius_m": self.radius,
+                "theta_cw_deg": self.theta_cw_deg, "theta_ccw_deg": self.theta_ccw_deg,
+                "E_b_range_from_rounding": list(self.E_b_range), "published": {"E_b": 1.0351, "E_d": 1.0426},
+                "rmse_rows": self.rmse_rows, "notes": list(self.notes)}
 
 
 def paper_car(radius=PAPER_RADIUS):
@@ -376,4 +387,4 @@ def paper_car(radius=PAPER_RADIUS):
         f"√(74.8² + 53.4²) = {rows['before']['sqrt_sum_of_squares_deg']:.1f}°), not a root *mean* square "
         f"({rows['before']['root_mean_square']:.2f} m) and not over the 60 runs.",
     )
-    return PaperCar(result, theta["cw"], theta["ccw"], e_b_range, rows, notes)
+    return PaperCar(result, theta["cw"], theta["ccw"], e_b_range, rows, notes, radius)

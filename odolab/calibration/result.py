@@ -1,6 +1,7 @@
 """The one result type every calibration method returns."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 NAN = float("nan")
@@ -38,3 +39,12 @@ class Calibration:
     final_pos_rms_before: float = NAN
     final_pos_rms_after: float = NAN
     details: dict = field(default_factory=dict)
+
+    def to_dict(self):
+        """The estimate as JSON: the method, E_b, E_d and the fitted runs' final position RMS
+        (m) before and after (None where the method does not compute it, JSON has no NaN)."""
+        def number(x):
+            return None if x is None or math.isnan(x) else float(x)
+        return {"method": self.method, "E_b": number(self.E_b), "E_d": number(self.E_d),
+                "final_pos_rms_before_m": number(self.final_pos_rms_before),
+                "final_pos_rms_after_m": number(self.final_pos_rms_after)}

@@ -165,6 +165,14 @@ class PaperCorrections:
     wheel_base_mm_after: float
     notes: tuple
 
+    def to_dict(self):
+        """The corrections as JSON (``odolab paper twincat --json``), beside the paper's printed values."""
+        return {"scale_factor_mm_per_inc_before": self.scale_factor_mm_per_inc_before,
+                "scale_factor_mm_per_inc_after": self.scale_factor_mm_per_inc_after,
+                "wheel_diameter_mm_after": self.wheel_diameter_mm_after,
+                "wheel_base_mm_after": self.wheel_base_mm_after,
+                "mean_pct": self.mean_pct, "published": PAPER_PUBLISHED, "notes": list(self.notes)}
+
 
 def _mean_pct(rows):
     odo, meas = np.array(rows).T

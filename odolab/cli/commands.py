@@ -1,6 +1,7 @@
 """What each subcommand of ``odolab`` does: one function per subcommand, given the parsed arguments.
 
-Each returns a JSON-ready object with ``--json`` and text without; a ValueError becomes
+Each returns a JSON-ready object with ``--json`` (the result's own ``to_dict()``, with what
+the command was asked: its seed, the truth it was given) and text without; a ValueError becomes
 :func:`odolab.cli.main`'s one-line message.  The options and their ranges are in
 :mod:`odolab.cli.parser`.
 """
@@ -16,7 +17,6 @@ import numpy as np
 
 from odolab.calibration import twincat
 from odolab.calibration.carlike import paper_car as paper_car_corrections
-from odolab.calibration.mbo import to_paper_units
 from odolab.course import classroom, editions, tables
 from odolab.experiments import line_spin_protocol, umbmark_experiment
 from odolab.experiments import recorded as recorded_experiments
@@ -24,10 +24,9 @@ from odolab.experiments.quadruped import quadruped_protocol
 from odolab.experiments.seeds import seed_study
 from odolab.experiments.track import track_protocol
 from odolab.experiments.walks import WalkSetup
-from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
+from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.recordings import datasets
 from odolab.recordings.optiodom import read_dataset
-from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
 
 def _progress(args):
@@ -42,23 +41,7 @@ def line_spin(args):
                              else args.true_wheel_diameter_mm / 1000,
                              args.true_wheel_base_mm / 1000)
     result = line_spin_protocol(true, runs=args.runs, seed=args.seed, progress=_progress(args))
-    cal = result.calibrated
-    summary = {
-        "true_wheel_diameters_mm": [true.right_wheel_diameter * 1000, true.left_wheel_diameter * 1000],
-        "true_wheel_base_mm": true.wheel_base * 1000,
-        "calibrated_wheel_diameter_mm": cal.mean_wheel_diameter * 1000,
-        "calibrated_wheel_base_mm": cal.wheel_base * 1000,
-        "scale_factor_mm_per_inc_after": scale_factor(cal.mean_wheel_diameter * 1000,
-                                                      INCREMENTS_PER_REV_TWINCAT),
-        "linear_error_pct_before": result.table1.mean_percent_error,
-        "linear_error_pct_after": result.table2.mean_percent_error,
-        "angular_error_pct_360": result.table3.mean_percent_error,
-        "angular_error_pct_before": result.table4.mean_percent_error,
-        "angular_error_pct_after": result.table5.mean_percent_error,
-        "runs": args.runs,
-        "seed": args.seed,
-        "elapsed_s": result.elapsed_s,
-    }
+    summary = {**result.to_dict(), "seed": args.seed}
     if args.json:
         return summary
     text = [tables.format_test(title, table) for title, table in result.tables()]
@@ -71,15 +54,7 @@ def line_spin(args):
 
 def paper_twincat(args):
     p = twincat.paper_corrections()
-    summary = {
-        "scale_factor_mm_per_inc_before": p.scale_factor_mm_per_inc_before,
-        "scale_factor_mm_per_inc_after": p.scale_factor_mm_per_inc_after,
-        "wheel_diameter_mm_after": p.wheel_diameter_mm_after,
-        "wheel_base_mm_after": p.wheel_base_mm_after,
-        "mean_pct": p.mean_pct,
-        "published": twincat.PAPER_PUBLISHED,
-        "notes": list(p.notes),
-    }
+    summary = p.to_dict()
     if args.json:
         return summary
     lines = ["Corrections from the paper's own tables (003, Tables 1–5):",
@@ -102,12 +77,7 @@ def umbmark(args):
     elapsed = time.perf_counter() - start
     est = run.estimate
     before, after = run.final_pos_rms_before, run.final_pos_rms_after
-    summary = {"E_d": est.E_d, "E_b": est.E_b, "alpha_deg": math.degrees(est.alpha),
-               "beta_deg": math.degrees(est.beta),
-               "wheel_diameters_mm": [est.geometry.right_wheel_diameter * 1000,
-                                      est.geometry.left_wheel_diameter * 1000],
-               "wheel_base_mm": est.geometry.wheel_base * 1000,
-               "final_pos_rms_before_m": before, "final_pos_rms_after_m": after,
+    summary = {**run.to_dict(),
                "truth": {"wheel_diameters_mm": [args.true_right_wheel_diameter_mm, args.true_left_wheel_diameter_mm],
                          "wheel_base_mm": args.true_wheel_base_mm},
                "seed": args.seed, "elapsed_s": elapsed}
@@ -126,39 +96,10 @@ def track(args):
                             runs=args.runs, speed=args.speed_mps, noise=args.noise, seed=args.seed,
                             steering_offset=np.radians(args.steering_offset_deg),
                             orientation=args.orientation, progress=_progress(args))
-    methods = {}
-    for name, c in result.calibrations.items():
-        e = result.errors[name]
-        methods[name] = {"E_b": c.E_b, "E_d": c.E_d, "position_rmse_m": e.position_rmse,
-                         "orientation_rmse_deg": float(np.degrees(e.orientation_rmse)),
-                         "paper_position_rmse_m": e.paper_position_rmse,
-                         "paper_orientation_rmse_deg": float(np.degrees(e.paper_orientation_rmse))}
-        if "ci95" in c.details:
-            methods[name]["ci95"] = c.details["ci95"]
-    tests = {}
-    for a, b in (("small_angle", "paper"), ("exact", "paper")):
-        try:
-            tests[f"{a}_vs_{b}"] = {f"{q}_{d}": test._asdict() for (q, d), test in result.t_tests(a, b).items()}
-        except ValueError as why:
-            tests[f"{a}_vs_{b}"] = {"skipped": str(why)}
-    summary = {"truth": result.truth, "track": {"straight_m": result.straight, "radius_m": result.radius},
-               "lap_end_offset_m": {d: result.lap_end_offset(d) for d in ("cw", "ccw")},
-               "runs_per_direction": args.runs, "methods": methods,
-               "evaluated_on": "fresh laps (new seeds), not the calibration laps",
-               "t_tests": tests, "elapsed_s": result.elapsed_s}
+    summary = result.to_dict()
     if args.json:
         return summary
     return tables.format_track(result) + f"\n\n{result.elapsed_s:.1f} s"
-
-
-def _case_json(case):
-    out = {"name": case.name, "group": case.group}
-    for m in ("measured", "true", "direct", "direct_engine", "mbo", "mbo_nominal"):
-        out[m] = [float(v) for v in to_paper_units(getattr(case, m))]
-    out["errors"] = {m: case.error(m) for m in ("direct", "direct_engine", "mbo", "mbo_nominal")}
-    out["mbo_over_direct"] = case.ratio()
-    out["mbo_over_direct_engine"] = case.ratio("direct_engine")
-    return out
 
 
 def quadruped(args):
@@ -185,32 +126,13 @@ def _quadruped_seeds(args, setup):
 
 def _quadruped_json(result, seed):
     """One protocol's figures, as ``odolab quadruped --json`` gives them."""
-    setup = result.setup
-    table2 = [c for c in result.cases if c.name.startswith("{")]
-    table3 = [c for c in result.cases if not c.name.startswith("{")]
-    return {
-        "units": "displacements (x mm, y mm, θ degrees) in the start frame; errors against the truth",
-        "floor_mu": setup.mu, "backlash_rad": setup.backlash, "knee_twist_rad": setup.knee_twist, "seed": seed,
-        "training_samples": [{"name": log.name, "measured": [float(v) for v in to_paper_units(log.measured)]}
-                             for log in result.training],
-        "experiment1": [_case_json(c) for c in table2],
-        "experiment2": [_case_json(c) for c in table3],
-        "mbo_over_direct": result.mbo_over_direct,
-        "mbo_over_direct_engine": result.mbo_over_direct_engine,
-        "fitted_legs_minus_nominal": result.fit.moved(),
-        "fitness_mm2": {"nominal": result.fit.nominal_fitness, "fitted": result.fit.fitness},
-        "elapsed_s": result.elapsed_s,
-    }
+    return {**result.to_dict(), "seed": seed}
 
 
 def paper_car(args):
     p = paper_car_corrections(args.radius_m)
     c = p.calibration
-    summary = {"E_b": c.E_b, "E_d": c.E_d, "alpha_deg": float(np.degrees(c.alpha)),
-               "beta_deg": float(np.degrees(c.beta)), "radius_m": args.radius_m,
-               "theta_cw_deg": p.theta_cw_deg, "theta_ccw_deg": p.theta_ccw_deg,
-               "E_b_range_from_rounding": list(p.E_b_range), "published": {"E_b": 1.0351, "E_d": 1.0426},
-               "rmse_rows": p.rmse_rows, "notes": list(p.notes)}
+    summary = p.to_dict()
     if args.json:
         return summary
     return "\n".join([f"From Table 1 of paper 001 (ρ = {args.radius_m} m): α = {summary['alpha_deg']:+.3f}°, "
@@ -292,12 +214,9 @@ def log(args):
     dataset = read_dataset(_dataset_folder(args.dataset_dir))
     c = recorded_experiments.calibrate(dataset, args.method)
     held = recorded_experiments.cross_validate(dataset, args.method) if args.cross_validate else None
-    summary = {"dataset": dataset.name, "robot": dataset.metadata.robot, "method": args.method,
-               "E_b": c.E_b, "E_d": c.E_d, "wheel_base_m": c.geometry.wheel_base,
-               "wheel_diameters_m": list(c.geometry.wheel_diameters),
-               "steering_offset_rad": c.geometry.steering_offset,
-               "final_pos_rms_before_m": c.final_pos_rms_before,
-               "final_pos_rms_after_m": c.final_pos_rms_after}
+    summary = {"dataset": dataset.name, "robot": dataset.metadata.robot, **c.to_dict(),
+               "wheel_base_m": c.geometry.wheel_base, "wheel_diameters_m": list(c.geometry.wheel_diameters),
+               "steering_offset_rad": c.geometry.steering_offset}
     if held:
         summary["held_out_rms_before_m"], summary["held_out_rms_after_m"] = held
     if args.json:

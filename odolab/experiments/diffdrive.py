@@ -14,6 +14,7 @@ never touch).  UMBmark's squares are here too, as the classic reference.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -241,6 +242,24 @@ class LineSpinResult:
                 ("Table 4: 1080° spin test, before correction", self.table4),
                 ("Table 5: 1080° spin test, after correction", self.table5))
 
+    def to_dict(self):
+        """The protocol's figures as JSON (``odolab line-spin --json``): mm, mm/increment, %."""
+        true, cal = self.true, self.calibrated
+        return {
+            "true_wheel_diameters_mm": [true.right_wheel_diameter * 1000, true.left_wheel_diameter * 1000],
+            "true_wheel_base_mm": true.wheel_base * 1000,
+            "calibrated_wheel_diameter_mm": cal.mean_wheel_diameter * 1000,
+            "calibrated_wheel_base_mm": cal.wheel_base * 1000,
+            "scale_factor_mm_per_inc_after": scale_factor(cal.mean_wheel_diameter * 1000, INCREMENTS_PER_REV_TWINCAT),
+            "linear_error_pct_before": self.table1.mean_percent_error,
+            "linear_error_pct_after": self.table2.mean_percent_error,
+            "angular_error_pct_360": self.table3.mean_percent_error,
+            "angular_error_pct_before": self.table4.mean_percent_error,
+            "angular_error_pct_after": self.table5.mean_percent_error,
+            "runs": len(self.table1.trials),
+            "elapsed_s": self.elapsed_s,
+        }
+
 
 def line_spin_protocol(true, nominal=DiffDriveGeometry(), *, runs=3, seed=0, line_length=1.0,
                        line_speed=0.025, spin_rate=0.182, setup=Setup(), progress=False, model="physics"):
@@ -303,6 +322,16 @@ class UMBmarkRun:
     def final_pos_rms_after(self):
         """The same after UMBmark's correction (m)."""
         return position_rms(np.vstack([self.cw_errors_after, self.ccw_errors_after]))
+
+    def to_dict(self):
+        """The estimate and the squares' errors as JSON (``odolab umbmark --json``): °, mm, m."""
+        est = self.estimate
+        return {"E_d": est.E_d, "E_b": est.E_b, "alpha_deg": math.degrees(est.alpha),
+                "beta_deg": math.degrees(est.beta),
+                "wheel_diameters_mm": [est.geometry.right_wheel_diameter * 1000,
+                                       est.geometry.left_wheel_diameter * 1000],
+                "wheel_base_mm": est.geometry.wheel_base * 1000,
+                "final_pos_rms_before_m": self.final_pos_rms_before, "final_pos_rms_after_m": self.final_pos_rms_after}
 
 
 def square_errors(nominal, true, side, runs, seed=0, setup=Setup(), progress=False):

@@ -46,6 +46,20 @@ class Case:
         """The paper's "rate proportion": MBO's combined error over the baseline's."""
         return self.error("mbo")["combined"] / self.error(baseline)["combined"]
 
+    def to_dict(self):
+        """The walk's displacements in the paper's units (mm, mm, °), each method's errors and ratios."""
+        out = {"name": self.name, "group": self.group}
+        for m in ("measured", "true", *METHODS):
+            out[m] = [float(v) for v in mbo.to_paper_units(getattr(self, m))]
+        out["errors"] = {m: self.error(m) for m in METHODS}
+        out["mbo_over_direct"] = self.ratio()
+        out["mbo_over_direct_engine"] = self.ratio("direct_engine")
+        return out
+
+
+METHODS = ("direct", "direct_engine", "mbo", "mbo_nominal")
+"""What a :class:`Case` holds a displacement of, beside the measured and the true one."""
+
 
 def _group(name, instructions):
     if name in ("Ψ1", "Ψ2", "Ψ3", "Ψ4"):
@@ -80,6 +94,23 @@ class QuadrupedResult:
     def mbo_over_direct_engine(self):
         """The same against the stronger direct variant (the engine's ramped speed mapped)."""
         return self.median_ratio("direct_engine")
+
+    def to_dict(self):
+        """The protocol's figures as JSON (``odolab quadruped --json``): Tables 2 and 3 walk by walk."""
+        setup = self.setup
+        return {
+            "units": "displacements (x mm, y mm, θ degrees) in the start frame; errors against the truth",
+            "floor_mu": setup.mu, "backlash_rad": setup.backlash, "knee_twist_rad": setup.knee_twist,
+            "training_samples": [{"name": log.name, "measured": [float(v) for v in mbo.to_paper_units(log.measured)]}
+                                 for log in self.training],
+            "experiment1": [c.to_dict() for c in self.cases if c.name.startswith("{")],
+            "experiment2": [c.to_dict() for c in self.cases if not c.name.startswith("{")],
+            "mbo_over_direct": self.mbo_over_direct,
+            "mbo_over_direct_engine": self.mbo_over_direct_engine,
+            "fitted_legs_minus_nominal": self.fit.moved(),
+            "fitness_mm2": {"nominal": self.fit.nominal_fitness, "fitted": self.fit.fitness},
+            "elapsed_s": self.elapsed_s,
+        }
 
 
 def evaluate(log, direct_maps, legs, nominal=NOMINAL_LEGS):

@@ -204,6 +204,30 @@ class TrackResult:
                                             INCREMENTS_PER_REV_CAR) for name in methods}
         return run.log.pose - run.origin, odometry
 
+    def to_dict(self):
+        """The protocol's figures as JSON (``odolab track --json``): every method's E_b and E_d with
+        its pose errors on the fresh laps, and the paired tests of Table 4."""
+        methods = {}
+        for name, c in self.calibrations.items():
+            e = self.errors[name]
+            methods[name] = {"E_b": c.E_b, "E_d": c.E_d, "position_rmse_m": e.position_rmse,
+                             "orientation_rmse_deg": float(np.degrees(e.orientation_rmse)),
+                             "paper_position_rmse_m": e.paper_position_rmse,
+                             "paper_orientation_rmse_deg": float(np.degrees(e.paper_orientation_rmse))}
+            if "ci95" in c.details:
+                methods[name]["ci95"] = c.details["ci95"]
+        tests = {}
+        for a, b in (("small_angle", "paper"), ("exact", "paper")):
+            try:
+                tests[f"{a}_vs_{b}"] = {f"{q}_{d}": test._asdict() for (q, d), test in self.t_tests(a, b).items()}
+            except ValueError as why:
+                tests[f"{a}_vs_{b}"] = {"skipped": str(why)}
+        return {"truth": self.truth, "track": {"straight_m": self.straight, "radius_m": self.radius},
+                "lap_end_offset_m": {d: self.lap_end_offset(d) for d in ("cw", "ccw")},
+                "runs_per_direction": sum(r.direction == "cw" for r in self.runs), "methods": methods,
+                "evaluated_on": "fresh laps (new seeds), not the calibration laps",
+                "t_tests": tests, "elapsed_s": self.elapsed_s}
+
     def t_tests(self, a="small_angle", b="exact"):
         """Paired comparisons of method ``a`` against ``b``, per direction (scipy.stats.ttest_rel).
 
