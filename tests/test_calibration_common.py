@@ -115,7 +115,8 @@ def test_recorded_methods_are_deterministic(name):
 def test_each_track_method_fits_the_laps_with_its_own_headings_unless_told():
     """``gyro_exact`` is the exact inversion on the gyro's headings (it was added beside the
     registry by hand, so the figures' colours had no entry for it); an ``orientation`` given
-    to ``calibrate_all`` is every method's."""
+    to ``calibrate_all`` is every method's.
+    """
     own, gyro = calibrate_all(_ideal_runs(), CarGeometry(), 1.5, 0.75), _ideal_laps("gyro_exact")
     assert registry.TRACK["gyro_exact"].headings == "gyro" and gyro.turn != _ideal_laps("exact").turn
     assert (own["gyro_exact"].E_b, own["gyro_exact"].E_d) == (registry.TRACK["exact"].fit(gyro).E_b,
@@ -125,6 +126,21 @@ def test_each_track_method_fits_the_laps_with_its_own_headings_unless_told():
     assert told["gyro_exact"].E_b == own["exact"].E_b
     with pytest.raises(ValueError, match="orientation must be"):
         calibrate_all(_ideal_runs(), CarGeometry(), 1.5, 0.75, orientation="compass")
+
+
+def test_laps_know_their_track_and_a_fit_told_another_refuses():
+    """A TrackRun carries its stadium, so straight and radius no longer travel beside the laps
+    (a fit given the wrong track was silently wrong); one told the laps' own is the same fit.
+    """
+    runs = _ideal_runs()
+    assert runs[0].program == tracks.stadium(1.5, 0.75, runs[0].direction, runs[0].speed)
+    own, told = laps_summary(runs, CarGeometry()), laps_summary(runs, CarGeometry(), 1.5, 0.75)
+    assert (own.straight, own.radius) == (told.straight, told.radius) == (1.5, 0.75) and own.theta == told.theta
+    with pytest.raises(ValueError, match="radius must be the runs' own 0.75 m, got 0.8"):
+        calibrate_all(runs, CarGeometry(), 1.5, 0.8)
+    other = track_runs(CarGeometry(), runs=1, radius=0.8, noise="none", model="kinematic")
+    with pytest.raises(ValueError, match="different tracks"):
+        laps_summary([*runs, *other], CarGeometry())
 
 
 @pytest.mark.parametrize("family", [registry.TRACK, registry.RECORDED])

@@ -28,10 +28,11 @@ from odolab.sensors import INCREMENTS_PER_REV_CAR, Gyro, Stargazer
 
 @dataclass(frozen=True)
 class TrackRun:
-    """One lap: its direction, log, and the Stargazer's start and end readings (m, rad).
+    """One lap: its direction, log, the Stargazer's start and end readings (m, rad), and its track.
 
     The readings are relative to ``origin``, the car's own slot in the shared world (the
-    log's poses are in the world frame: subtract ``origin`` to compare them).
+    log's poses are in the world frame: subtract ``origin`` to compare them).  ``straight``,
+    ``radius`` (m) and ``speed`` (m/s) are the stadium it drove: :attr:`program`.
     """
 
     direction: str
@@ -39,12 +40,38 @@ class TrackRun:
     start: np.ndarray
     end: np.ndarray
     origin: np.ndarray
+    straight: float
+    radius: float
+    speed: float
+
+    @property
+    def program(self):
+        """The lap's program, :func:`~odolab.tracks.stadium` (segments)."""
+        return tracks.stadium(self.straight, self.radius, self.direction, self.speed)
+
+
+def track_of(runs, straight=None, radius=None):
+    """The stadium's straight and radius (m) that ``runs`` (TrackRuns) were driven on; a value
+    given must be theirs (a fit told another track than its laps' would be silently wrong).
+    """
+    runs = list(runs)
+    if not runs:
+        raise ValueError("need at least one run")
+    own = {(r.straight, r.radius) for r in runs}
+    if len(own) > 1:
+        raise ValueError(f"the runs were driven on different tracks (straight, radius): {sorted(own)}")
+    (track,) = own
+    for name, given, value in (("straight", straight, track[0]), ("radius", radius, track[1])):
+        if given is not None and given != value:
+            raise ValueError(f"{name} must be the runs' own {value} m, got {given}")
+    return track
 
 def check_reach(radius, geometry, steering):
     """Return ``radius`` (m) if the car can drive a bend that tight, else raise: the servo's largest
     angle both ways is its gain less its offset (rad), so the tightest bend is wheelbase / tan(that)
     (0.64 m for the paper's car).  A tighter track would leave the car on a wider circle than its
-    computer drives, and each lap would turn far short of 360°."""
+    computer drives, and each lap would turn far short of 360°.
+    """
     reach = steering.gain - abs(steering.offset)
     if reach <= 0:
         raise ValueError(f"steering offset must be smaller than its gain {steering.gain} rad, got {steering.offset}")
@@ -86,10 +113,11 @@ def track_runs(true, nominal=CarGeometry(), *, steering=Steering(), belief=None,
     origin = np.array([[0.0, SPACING * i, 0.0] for i in range(len(directions))])
     starts = sg.read(np.array([log.pose[0] for log in logs])) - origin
     ends = sg.read(np.array([log.pose[-1] for log in logs])) - origin
-    return [TrackRun(d, log, s, e, o) for d, log, s, e, o in zip(directions, logs, starts, ends, origin, strict=True)]
+    return [TrackRun(d, log, s, e, o, straight, radius, speed)
+            for d, log, s, e, o in zip(directions, logs, starts, ends, origin, strict=True)]
 
 
-def segment_overruns(run, straight=1.5, radius=0.75):
+def segment_overruns(run):
     """How far (m, by its odometry) a lap went past the end of each segment of its program.
 
     The computer ends a segment on the first 10 ms cycle its odometry has gone the segment's
@@ -100,7 +128,7 @@ def segment_overruns(run, straight=1.5, radius=0.75):
     """
     od = run.log.odometry
     travelled = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(od[:, :2], axis=0).T))])
-    program = tracks.stadium(straight, radius, run.direction)[:-1]
+    program = run.program[:-1]
     overruns, start = [], 0
     for seg in program[:-1]:
         end = int(np.argmax(travelled - travelled[start] >= seg.amount))

@@ -22,7 +22,7 @@ from odolab import tracks
 from odolab._validate import check_positive_int
 from odolab.calibration import carlike as cal
 from odolab.calibration.registry import TRACK
-from odolab.experiments.laps import check_reach, lap_turn, to_track_frame, track_runs, true_turn
+from odolab.experiments.laps import check_reach, lap_turn, to_track_frame, track_of, track_runs, true_turn
 from odolab.experiments.steering import SteeringFit, noise_setting, steering_calibration
 from odolab.kinematics import reintegration
 from odolab.kinematics.geometry import CarGeometry
@@ -37,7 +37,8 @@ RESOLUTION = {"position": 0.001, "orientation": np.radians(0.5)}
 class PairedTest(NamedTuple):
     """A paired comparison of two methods over the same laps: t, degrees of freedom and p of the
     t-test (None where the differences scatter less than the Stargazer resolves), the mean
-    difference, its 95 % interval and the laps' differences' standard deviation (m or rad)."""
+    difference, its 95 % interval and the laps' differences' standard deviation (m or rad).
+    """
 
     t: float | None
     df: int
@@ -103,8 +104,10 @@ def pose_errors(runs, geometry):
     return PoseErrors(position, orientation, np.array([r.direction == "cw" for r in runs]))
 
 
-def laps_summary(runs, nominal, straight, radius, orientation="stargazer"):
+def laps_summary(runs, nominal, straight=None, radius=None, orientation="stargazer"):
     """The runs reduced to what the track methods fit (:class:`~odolab.calibration.carlike.Laps`).
+
+    ``straight`` and ``radius`` (m) are the runs' own track (:func:`~odolab.experiments.laps.track_of`).
 
     ``orientation`` is where the true heading changes come from: the Stargazer's start and
     end readings (``"stargazer"``) or the gyro's integral (``"gyro"``).
@@ -115,6 +118,7 @@ def laps_summary(runs, nominal, straight, radius, orientation="stargazer"):
     ccw = [r for r in runs if r.direction == "ccw"]
     if not cw or not ccw:
         raise ValueError("need at least one CW and one CCW run")
+    straight, radius = track_of(runs, straight, radius)
     base = pose_errors(runs, nominal)
     theta = {d: base.mean_orientation_error(d) for d in ("cw", "ccw")}
     if orientation == "gyro":
@@ -129,7 +133,7 @@ def laps_summary(runs, nominal, straight, radius, orientation="stargazer"):
                     np.array([_end_unwrapped(r) for r in runs]))
 
 
-def calibrate_all(runs, nominal, straight, radius, orientation=None):
+def calibrate_all(runs, nominal, straight=None, radius=None, orientation=None):
     """Every method of the registry's ``TRACK`` family on the same runs; a dict by name.
 
     Each method fits the laps with its own heading source (``Method.headings``), or every
@@ -191,14 +195,16 @@ class TrackResult:
 
     def lap_end_offset(self, direction):
         """Mean distance (m) of the calibration laps' true final positions past the start line
-        (negative: short), along the direction the lap started in, from the Stargazer's readings."""
+        (negative: short), along the direction the lap started in, from the Stargazer's readings.
+        """
         runs = [r for r in self.runs if r.direction == direction]
         along = 1.0 if direction == "ccw" else -1.0                 # CCW laps start along +x, CW along −x
         return float(np.mean([along * to_track_frame(r, r.end[:2])[0] for r in runs]))
 
     def paths(self, direction, methods=("uncalibrated", "small_angle", "exact")):
         """Fig. 10's lines for the first run of ``direction``: its true path (n, 3) and
-        {method: the odometric path (n, 3) with that method's geometry} (m, rad)."""
+        {method: the odometric path (n, 3) with that method's geometry} (m, rad).
+        """
         run = next(r for r in self.runs if r.direction == direction)
         odometry = {name: reintegration.odometry_path(run.log.counts, run.start, self.calibrations[name].geometry,
                                             INCREMENTS_PER_REV_CAR) for name in methods}
@@ -206,7 +212,8 @@ class TrackResult:
 
     def to_dict(self):
         """The protocol's figures as JSON (``odolab track --json``): every method's E_b and E_d with
-        its pose errors on the fresh laps, and the paired tests of Table 4."""
+        its pose errors on the fresh laps, and the paired tests of Table 4.
+        """
         methods = {}
         for name, c in self.calibrations.items():
             e = self.errors[name]
@@ -308,7 +315,7 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
     for name, value in (("straight", straight), ("radius", radius), ("speed", speed)):
         tracks.STADIUM[name].check(name, value)
     check_positive_int("runs", runs, 500)
-    noise_setting(noise)
+    noise = noise_setting(noise)                    # once: the servo's fit and the laps get the TrackNoise
     if true is None:
         true = nominal.with_errors(E_b, E_d)
     truth = {"E_b": true.tread / nominal.tread, "E_d": true.right_wheel_diameter / true.left_wheel_diameter}
@@ -335,7 +342,7 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
                        errors, time.perf_counter() - start)
 
 
-def estimate_spread(runs, nominal, straight, radius, laps=(1, 5), method="exact"):
+def estimate_spread(runs, nominal, straight=None, radius=None, laps=(1, 5), method="exact"):
     """How much a method's E_b and E_d scatter when fitted on n laps each way instead of all.
 
     The CW and the CCW ``runs`` are split, in order, into disjoint groups of n laps each
@@ -350,7 +357,8 @@ def estimate_spread(runs, nominal, straight, radius, laps=(1, 5), method="exact"
     out = {}
     for n in laps:
         check_positive_int("laps", n, min(len(cw), len(ccw)))
-        fits = [TRACK[method].fit(laps_summary(cw[k:k + n] + ccw[k:k + n], nominal, straight, radius))
+        fits = [TRACK[method].fit(laps_summary(cw[k:k + n] + ccw[k:k + n], nominal, straight, radius,
+                                               TRACK[method].headings))
                 for k in range(0, min(len(cw), len(ccw)) - n + 1, n)]
         out[n] = (np.array([f.E_b for f in fits]), np.array([f.E_d for f in fits]))
     return out
