@@ -10,7 +10,7 @@ The package is layered; each layer imports only the ones above it in this list
 ``experiments``, ``recordings``, ``course``, ``cli``.
 """
 from odolab.drive import DriveLog
-from odolab.errors import DiffDriveErrors, FloorNoise, MeasurementNoise
+from odolab.errors import CarErrors, DiffDriveErrors, FloorNoise, MeasurementNoise
 from odolab.experiments import Setup, line_spin_protocol, run_tests, umbmark_experiment
 from odolab.experiments.track import track_protocol
 from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry, LegGeometry
@@ -23,6 +23,6 @@ __version__ = "0.1.0"
 
 __all__ = [
     "World", "FloorPatch", "DiffDriveRobot", "CarLikeRobot", "Quadruped", "DiffDriveGeometry",
-    "CarGeometry", "LegGeometry", "Steering", "DiffDriveErrors", "FloorNoise", "MeasurementNoise",
+    "CarGeometry", "LegGeometry", "Steering", "DiffDriveErrors", "CarErrors", "FloorNoise", "MeasurementNoise",
     "DriveLog", "Setup", "run_tests", "line_spin_protocol", "umbmark_experiment", "track_protocol",
 ]

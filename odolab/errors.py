@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from odolab._validate import Range, bounded
-from odolab.kinematics.geometry import DiffDriveGeometry
+from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
 
 _RELATIVE = Range(-0.2, 0.2)
 
@@ -38,6 +38,28 @@ class DiffDriveErrors:
             left_wheel_diameter=nominal.left_wheel_diameter * (1 + self.left_wheel_diameter),
             wheel_base=nominal.wheel_base * (1 + self.wheel_base),
         )
+
+
+@dataclass(frozen=True)
+@bounded(tread=_RELATIVE, right_wheel_diameter=_RELATIVE, left_wheel_diameter=_RELATIVE)
+class CarErrors:
+    """The car's systematic errors as relative deviations: true = nominal × (1 + error).
+
+    ``tread=0.035`` makes the rear axle's tread 3.5 % wider than nominal (E_b = 1.035);
+    each rear wheel's diameter has its own.  Each lies in [−0.2, 0.2].  (The paper's
+    own pair, E_b and E_d with the mean diameter kept, is :meth:`CarGeometry.with_errors
+    <odolab.kinematics.geometry.CarGeometry.with_errors>`.)
+    """
+
+    tread: float = 0.0
+    right_wheel_diameter: float = 0.0
+    left_wheel_diameter: float = 0.0
+
+    def apply(self, nominal: CarGeometry) -> CarGeometry:
+        """The true geometry of a car whose computer believes ``nominal`` (the wheelbase is exact)."""
+        return CarGeometry(nominal.wheelbase, nominal.tread * (1 + self.tread),
+                           nominal.right_wheel_diameter * (1 + self.right_wheel_diameter),
+                           nominal.left_wheel_diameter * (1 + self.left_wheel_diameter))
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """The ``odolab`` command's parser: every subcommand, its options and their ranges.
 
-The ranges are the library's where it declares them (:data:`odolab.tracks.STADIUM`); each
+The ranges are the library's where it declares them (:data:`odolab.tracks.STADIUM`, a settings
+type's ``BOUNDS``); each
 subcommand runs one function of :mod:`odolab.cli.commands`.
 """
 from __future__ import annotations
@@ -66,7 +67,8 @@ class _HELP(argparse.HelpFormatter):
 def _command(sub, name, summary, description, example, run=None):
     """A subcommand with its one-line ``summary``, a ``description`` (default: the summary) and an example;
     a subcommand that runs (``run``: a function of :mod:`odolab.cli.commands`; a group has none) takes
-    ``--json`` too."""
+    ``--json`` too.
+    """
     parser = sub.add_parser(name, help=summary, description=description or summary[0].upper() + summary[1:] + ".",
                             epilog=f"example: {example}")
     if run is not None:
@@ -225,9 +227,10 @@ def _quadruped(sub):
                     help="friction coefficient of the floor (overrides --floor)")
     qd.add_argument("--generations", type=_count(1, 1000), default=60, metavar="G",
                     help="generations of the evolutionary search (default 60)")
-    qd.add_argument("--backlash", type=_number(0.0, 0.1, "rad"), default=WalkSetup.backlash, metavar="RAD",
+    qd.add_argument("--backlash", type=_within(WalkSetup.BOUNDS["backlash"]), default=WalkSetup.backlash, metavar="RAD",
                     help="each joint gearbox's play, which MBO's leg model lacks (0: none)")
-    qd.add_argument("--knee-twist", type=_number(-0.3, 0.3, "rad"), default=WalkSetup.knee_twist, metavar="RAD",
+    qd.add_argument("--knee-twist", type=_within(WalkSetup.BOUNDS["knee_twist"]), default=WalkSetup.knee_twist,
+                    metavar="RAD",
                     help="each knee axis's twist about its upper leg, which MBO's leg model lacks (0: none)")
     qd.add_argument("--seed", type=_count(0, 2**32 - 1), default=0, metavar="S")
     qd.add_argument("--seeds", type=_count(1, 100), default=1, metavar="N",

@@ -9,6 +9,7 @@ import numpy as np
 from odolab.course import plots, tables
 from odolab.course.app import LAYOUT, PREVIEW, STYLE, App, percent_slider
 from odolab.course.live import LiveFigure
+from odolab.errors import CarErrors
 from odolab.experiments.laps import no_slip_lap, segment_overruns, track_runs
 from odolab.experiments.track import steering_calibration, track_protocol
 from odolab.kinematics.geometry import CarGeometry
@@ -55,16 +56,13 @@ class TrackApp(App):
         figure.draw()
 
     def settings(self):
+        """The sliders' and the drive panel's values (what a run depends on)."""
         return (tuple(s.value for s in self.errors.values()), self.offset.value, self.noise.value,
                 self.speed.value, self.runs.value)
 
     def true_geometry(self):
         """The car the sliders describe (CarGeometry, m)."""
-        n = CarGeometry()
-        e = {k: s.value / 100 for k, s in self.errors.items()}
-        return CarGeometry(n.wheelbase, n.tread * (1 + e["tread"]),
-                           n.right_wheel_diameter * (1 + e["right_wheel_diameter"]),
-                           n.left_wheel_diameter * (1 + e["left_wheel_diameter"]))
+        return CarErrors(**{k: s.value / 100 for k, s in self.errors.items()}).apply(CarGeometry())
 
     def _steering_fit(self):
         offset = np.radians(self.offset.value)
@@ -83,7 +81,8 @@ class TrackApp(App):
 
     def preview_path(self):
         """The ideal twin's CCW lap (x, y arrays in the track frame, m) for the sliders' current values:
-        :func:`~odolab.experiments.laps.no_slip_lap`, with the overruns of one twin lap per speed."""
+        :func:`~odolab.experiments.laps.no_slip_lap`, with the overruns of one twin lap per speed.
+        """
         speed = self.speed.value
         if speed not in self._overruns:                 # one twin lap per speed, then reused
             (_, lap) = track_runs(CarGeometry(), runs=1, speed=speed, noise="none", model="kinematic")

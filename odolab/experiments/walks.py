@@ -1,9 +1,9 @@
-"""The quadruped paper's walks: its instructions, its tables of walks, and the robot walking them.
+r"""The quadruped paper's walks: its instructions, its tables of walks, and the robot walking them.
 
 He & Chen (``004_6ac88a51e7ec65c6.txt``) write instructions as
 {C(x, y, θ), T}: forward and sideways speed in mm/s, turn rate in °/s and a
 duration in ms.  :func:`paper_instruction` turns them into SI
-:class:`Instruction`\\ s; the module's tables hold the paper's walks:
+:class:`Instruction`\ s; the module's tables hold the paper's walks:
 
 * :data:`TRAINING` — Table 1, twelve walks of 5 s;
 * :data:`EXPERIMENT1` — the single instructions of Table 2;
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm.auto import tqdm
 
-from odolab._validate import check_range
+from odolab._validate import Range, bounded, check_range
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
 from odolab.kinematics.legs import PAIRS, forward_kinematics, support_pair
 from odolab.kinematics.odometry import relative_poses
@@ -53,6 +53,7 @@ class Instruction:
     duration: float
 
     def __post_init__(self):
+        """The command as three floats; the duration in (0, 120] s."""
         object.__setattr__(self, "command", tuple(float(c) for c in self.command))
         check_range("duration", self.duration, 0.0, 120.0, low_open=True, unit="s")
 
@@ -114,6 +115,10 @@ def floor_mu(floor):
 
 
 @dataclass(frozen=True)
+@bounded(patch_size=Range(0.05, 5.0, "m"), roughness=Range(0.0, 0.5), joint_resolution=Range(0.0, 0.05, "rad"),
+         joint_noise=Range(0.0, 0.05, "rad"), camera_xy=Range(0.0, 0.2, "m"), camera_theta=Range(0.0, 0.5, "rad"),
+         dt=Range(0.0, JOINT_PERIOD, "s", low_open=True), backlash=Range(0.0, 0.1, "rad"),
+         knee_twist=Range(-0.3, 0.3, "rad"))
 class WalkSetup:
     """The simulated lab: floor, true legs, servo wear and sensors (SI units).
 
@@ -146,6 +151,7 @@ class WalkSetup:
     knee_twist: float = 0.08
 
     def __post_init__(self):
+        """Check what ``bounded`` cannot: the floor, the legs, the two intervals and the step."""
         floor_mu(self.floor)
         if not isinstance(self.legs, LegGeometry):
             raise ValueError(f"legs must be a LegGeometry, got {self.legs!r}")
@@ -155,14 +161,13 @@ class WalkSetup:
         lo, hi = self.patch_factor
         check_range("patch_factor low", lo, 0.0, 1.0, low_open=True)
         check_range("patch_factor high", hi, lo, 2.0)
-        check_range("backlash", self.backlash, 0.0, 0.1, unit="rad")
-        check_range("knee_twist", self.knee_twist, -0.3, 0.3, unit="rad")
         periods = JOINT_PERIOD / self.dt
         if abs(periods - round(periods)) > 1e-9:
             raise ValueError(f"dt must divide the joint sensors' period {JOINT_PERIOD} s, got {self.dt!r}")
 
     @property
     def mu(self):
+        """The floor's friction coefficient (a named floor's, or the number given)."""
         return floor_mu(self.floor)
 
 
@@ -247,7 +252,7 @@ def ideal_angles(instructions, setup=WalkSetup()):
 
 
 def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
-    """Walk every (name, instructions) of ``sequences`` side by side; return :class:`WalkLog`\\ s.
+    r"""Walk every (name, instructions) of ``sequences`` side by side; return :class:`WalkLog`\ s.
 
     Each robot starts at rest at its own spot, follows its instructions, is
     told to stop, and is measured by the camera :data:`SETTLE` s later.
