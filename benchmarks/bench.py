@@ -116,7 +116,8 @@ def convergence_figures(runs=30, generations=15):
 
 def convergence(runs=30, generations=15):
     """Each figure's absolute shift between the default numerics and 8× sweeps with half the step
-    (:func:`odolab.physics.world.refined`), and the seconds each setting took."""
+    (:func:`odolab.physics.world.refined`), and the seconds each setting took.
+    """
     default, default_s = _timed(convergence_figures, runs, generations)
     noisy = track_protocol(runs=runs)
     with refined(step=0.5, sweeps=8):
@@ -133,7 +134,8 @@ def convergence(runs=30, generations=15):
 
 def _widget_interaction():
     """Seconds for one whole interaction with the track app, as the old press-Run apps measured it: a
-    slider moved (now with its preview) and one lap each way re-run and redrawn in the same figure."""
+    slider moved (now with its preview) and one lap each way re-run and redrawn in the same figure.
+    """
     from odolab.course import TrackApp
     app = TrackApp(runs=1)
     app.run()                                          # the first run fits the steering servo once
@@ -149,7 +151,8 @@ def _widget_interaction():
 def _live_apps():
     """Per app, seconds of one slider step's preview (the ideal twin's path blitted into the live
     figure) and of the physics run that follows when the slider is released, redrawn in place:
-    the code path the sliders and Run take."""
+    the code path the sliders and Run take.
+    """
     from odolab import course
     preview, run = {}, {}
     for cls in course.apps():                               # each app's demo moves the slider it declares

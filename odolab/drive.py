@@ -59,7 +59,8 @@ class _Programs:
 
     def _run_out(self):
         """(K, segments): how far the motion goes on after each segment without a stop (m or rad):
-        the following segments of the same kind and direction (a track's straights and arcs)."""
+        the following segments of the same kind and direction (a track's straights and arcs).
+        """
         run_out = np.zeros_like(self.amount)
         self.goes_on = np.zeros(self.amount.shape, dtype=bool)
         for j in range(self.amount.shape[1] - 2, -1, -1):
@@ -96,7 +97,8 @@ class _Programs:
     def current(self):
         """kind, the odometric amount still to go before the robot must stand still (this
         segment's and the run-out after it), sign, top speed and curvature of every robot, and
-        what lies ahead: the odometric amount left of this segment and the next one's curvature."""
+        what lies ahead: the odometric amount left of this segment and the next one's curvature.
+        """
         kind, _, sign, speed, curvature, run_out = self.now
         following = self.curvature[self.k, np.minimum(self.seg + 1, self.curvature.shape[1] - 1)]
         return kind, self.remaining + run_out, sign, speed, curvature, (self.remaining, following)

@@ -38,6 +38,7 @@ class Segment:
     curvature: float = 0.0
 
     def __post_init__(self):
+        """A known kind and an amount in range (a pause's in s, ≥ 0)."""
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {tuple(KINDS)}, got {self.kind!r}")
         check_range("amount", self.amount, -1e4, 1e4)

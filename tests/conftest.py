@@ -56,7 +56,8 @@ def cpu_path(env=None):
 
 def other_cpu_settings(here):
     """The environment variables that make this machine compute like an older one (``{}`` where no
-    older OpenBLAS core is known for this architecture); ``here`` is this machine's `cpu_path`."""
+    older OpenBLAS core is known for this architecture); ``here`` is this machine's `cpu_path`.
+    """
     core = OLDER_BLAS_CORE.get(platform.machine().lower())
     if core is None:
         return {}

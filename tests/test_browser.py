@@ -43,7 +43,8 @@ def _free_port():
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory, pytestconfig):
     """A JupyterLab server on the student edition, in this machine's own environment (not the
-    notebooks' other CPU and image backend of ``conftest.py``); yields its URL and token."""
+    notebooks' other CPU and image backend of ``conftest.py``); yields its URL and token.
+    """
     if not browser_runs():
         pytest.skip("Debian's chromium (apt-get install -y chromium) or playwright is missing")
     root = tmp_path_factory.mktemp("lab")
@@ -159,6 +160,7 @@ class App:
         return time.perf_counter() - start
 
     def run_number(self):
+        """The number of the last physics run the status line names (0 before the first)."""
         status = self.status() or ""
         return int(status.split()[1]) if status.startswith("run ") else 0
 
@@ -172,6 +174,7 @@ class App:
         self.page.mouse.up()
 
     def click_run(self):
+        """Press the app's Run button."""
         self.area.locator("button", has_text="Run").last.click()
 
 
@@ -219,7 +222,8 @@ class Kernel:
 
     def frames(self):
         """``[(full, still), …]`` for every live figure: its figure with the data artists' present
-        values, and its still background without them (RGB arrays)."""
+        values, and its still background without them (RGB arrays).
+        """
         import tempfile
 
         import numpy as np
@@ -233,6 +237,7 @@ class Kernel:
         return frames
 
     def close(self):
+        """Stop the kernel client's channels (the kernel itself runs on)."""
         self.client.stop_channels()
 
 
@@ -243,7 +248,8 @@ def _assert_shows_its_data(app, kernel, name, timeout_s=10.0):
     """Within ``timeout_s`` of Run All and with no click, the app's canvas shows its kernel's figure:
     where the data artists change the still background, the screen has the data's pixels.  The
     kernel is asked again on every look (a frame it renders late, for a view that came up after
-    the run, is what the screen must then show)."""
+    the run, is what the screen must then show).
+    """
     import base64
     import io
 
@@ -315,7 +321,8 @@ def page(browser, lab):
 
 def _apps_in_notebooks():
     """(notebook, slider) for every app a notebook builds, but the track's (its own test below): the
-    slider each app declares for its demonstration (``DEMO_SLIDER``)."""
+    slider each app declares for its demonstration (``DEMO_SLIDER``).
+    """
     return [(name, cls.DEMO_SLIDER) for name, apps in notebooks_with_apps().items() for cls in apps
             if cls.NAME != "track"]
 

@@ -78,7 +78,8 @@ def test_no_tyre_reaches_its_grip_below_the_speed_its_share_predicts():
     """Axle loads and sideways shares both follow the moments about the centre of mass, so each
     axle reaches μN at √(μ g ρ); within an axle the inner tyre, at the larger slip angle, takes
     (ρ + b/2)/(ρ − b/2) of the outer's force on the same load, so it reaches μN first, at
-    √(μ g ρ (1 + q)/(2q)), q that ratio.  Below that no tyre saturates."""
+    √(μ g ρ (1 + q)/(2q)), q that ratio.  Below that no tyre saturates.
+    """
     b = CarGeometry().tread
     q = (RADIUS + b / 2) / (RADIUS - b / 2)
     v_inner = np.sqrt(0.8 * GRAVITY * RADIUS * (1 + q) / (2 * q))
@@ -94,7 +95,8 @@ def test_no_tyre_reaches_its_grip_below_the_speed_its_share_predicts():
 def test_noiseless_laps_turn_a_whole_turn(straight, radius, speed):
     """The driver turns in before each bend by the servo's half travel and the car's response
     lag, so each curve gets its whole turn, also the last, which ends at the stop (up to 1.5 m/s
-    on these bends, 0.3 g sideways; faster, the car runs wide: the next test)."""
+    on these bends, 0.3 g sideways; faster, the car runs wide: the next test).
+    """
     laps = track_runs(CarGeometry(), runs=1, noise="none", straight=straight, radius=radius, speed=speed)
     for lap in laps:
         heading = np.unwrap(lap.log.pose[:, 2])
@@ -118,7 +120,8 @@ def test_faster_the_car_runs_wide_as_its_tyres_slip_angles_say():
     tyre runs at a slip angle α = a_y / (C/load · g), and at a bend this tight (δ = 22°) equal slip
     angles front and rear move the turning centre forward, the rear axle's radius growing to
     L·cos(δ − α)/sin δ; rolling resistance adds a little.  A steering map fitted at one speed cannot
-    hold the lap's curvature at another, so such laps end a few degrees short, as the paper's car's did."""
+    hold the lap's curvature at another, so such laps end a few degrees short, as the paper's car's did.
+    """
     wheelbase = CarGeometry().wheelbase
     delta = np.arctan(wheelbase / RADIUS)
     crawl, fast = _steady_radius(0.2), _steady_radius(2.0)

@@ -161,7 +161,8 @@ def test_static_axle_loads_balance_the_weight_and_its_moment():
 @pytest.mark.parametrize("speed", [2.6, 3.2])
 def test_at_the_grip_limit_the_car_runs_wide_rather_than_spins(speed):
     """Above √(μ g ρ) = 2.4 m/s on ρ = 0.75 m the tyres saturate: the rear stays planted (small
-    slip angle) and the car turns no faster than the circle asks, as an understeering car does."""
+    slip angle) and the car turns no faster than the circle asks, as an understeering car does.
+    """
     world = World(dt=0.005, mu=0.8)
     car = CarLikeRobot(world)
     (log,) = drive([car], [(tracks.Segment("straight", 2 * np.pi * 0.75, speed, 1 / 0.75),)],
@@ -188,7 +189,8 @@ def test_laps_end_at_the_line_and_the_papers_equations_hold_on_its_track():
     """Noise off, S = 2ρ: the car stops within 6 cm of the start line (it brakes on its odometry;
     the segments' last control cycles and the braking after the lap drive it a little long),
     Eqs. (8)–(9) recover E_b and E_d to 3e-4, the exact inversion to 1e-4, and a noiseless gyro
-    calibrates E_b to 1e-3."""
+    calibrates E_b to 1e-3.
+    """
     r = track_protocol(noise="none", runs=1)
     assert all(abs(r.lap_end_offset(d)) < 0.06 for d in ("cw", "ccw"))
     for quantity in ("E_b", "E_d"):
@@ -206,7 +208,8 @@ def test_a_noiseless_gyro_integrates_the_true_heading():
 
 def _preview_misses(tread, right, left, offset_deg, speed):
     """Per direction, how far the segment-by-segment lap is from the ideal twin's: the largest
-    distance of the twin's path from it, the distance of the two ends (m), and of the end headings (rad)."""
+    distance of the twin's path from it, the distance of the two ends (m), and of the end headings (rad).
+    """
     n = CarGeometry()
     true = CarGeometry(n.wheelbase, n.tread * (1 + tread / 100), n.right_wheel_diameter * (1 + right / 100),
                        n.left_wheel_diameter * (1 + left / 100))
@@ -239,7 +242,8 @@ def test_the_segment_by_segment_lap_follows_the_ideal_twin(tread, right, left, o
 @pytest.mark.parametrize("corner", list(itertools.product((-6, 6), (-4, 4), (-4, 4), (-3, 3))), ids=str)
 def test_the_preview_meets_its_stated_accuracy_at_the_sliders_corners_and_top_speed(corner):
     """What no_slip_lap's docstring states at 3.5 m/s, its worst speed: its path within 0.17 m of the
-    twin's, its end within 0.19 m."""
+    twin's, its end within 0.19 m.
+    """
     for largest, end, _ in _preview_misses(*corner, 3.5):
         assert largest < 0.17 and end < 0.19
 

@@ -109,7 +109,8 @@ def test_track_bad_input(args, needle):
 
 def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(monkeypatch, capsys):
     """One part raises (as notebook 05's download did offline): its error is reported in one line, every
-    other figure is still printed as JSON, and the exit status says that something failed."""
+    other figure is still printed as JSON, and the exit status says that something failed.
+    """
     from odolab.cli import commands
     bench = commands._bench_module()
 
@@ -250,7 +251,8 @@ def test_every_progress_bar_is_labelled():
                                           ("--speed-mps", "speed")])
 def test_the_track_command_takes_the_ranges_the_library_declares(option, name):
     """One declaration (``tracks.STADIUM``): the command line refuses just outside it, as the
-    library does, and says the range."""
+    library does, and says the range.
+    """
     from odolab import tracks
     allowed = tracks.STADIUM[name]
     with pytest.raises(ValueError, match=name):                 # the track itself refuses it too
@@ -263,7 +265,8 @@ def test_the_track_command_takes_the_ranges_the_library_declares(option, name):
 
 def test_every_result_gives_its_json_through_one_to_dict():
     """What ``--json`` prints is the result's own ``to_dict()`` (the CLI adds only what it was
-    asked: seeds, the truth it was given); every one is strict JSON, no NaN."""
+    asked: seeds, the truth it was given); every one is strict JSON, no NaN.
+    """
     from odolab.calibration import twincat
     from odolab.calibration.carlike import paper_car
     from odolab.calibration.result import Calibration

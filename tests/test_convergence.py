@@ -38,7 +38,8 @@ def test_refined_worlds_step_finer_and_sweep_more():
 def test_the_track_calibrations_are_converged(E_b, E_d, straight, bound):
     """Noiseless laps (with noise a finer solver redraws when a lap ends each segment: another seed);
     the bench's figures (the paper's errors and track) within its bound, other tracks within 2e-4
-    (the paper's E_b moves 1.1e-4 on S = 4ρ)."""
+    (the paper's E_b moves 1.1e-4 on S = 4ρ).
+    """
     def figures():
         r = track_protocol(E_b, E_d, straight=straight, runs=1, noise="none")
         return {"exact_E_b": r.calibrations["exact"].E_b, "paper_E_b": r.calibrations["paper"].E_b,
@@ -56,7 +57,8 @@ def test_the_spins_wheel_base_is_converged():
 
 def test_the_quadrupeds_headline_is_converged():
     """The floor's bumps last a bump period, not a step: drawn every step, a finer step met other
-    bumps and MBO/direct moved by 0.29 (0.287 -> 0.580)."""
+    bumps and MBO/direct moved by 0.29 (0.287 -> 0.580).
+    """
     def figures():
         return {"mbo_over_direct": quad.quadruped_protocol(maxiter=15, popsize=6).mbo_over_direct}
     assert _shift(figures)["mbo_over_direct"] <= BOUNDS["mbo_over_direct"]

@@ -1,6 +1,7 @@
 """The course's two editions: the full one keeps its solutions hidden and silent; the student
 edition has none and still runs top to bottom before anything is answered (the notebooks with an
-app run in the browser test, in JupyterLab; the others here, under nbval)."""
+app run in the browser test, in JupyterLab; the others here, under nbval).
+"""
 import json
 import re
 import subprocess
@@ -36,7 +37,8 @@ LABS = [p for p in NOTEBOOKS if p.stem not in ("00_start_here", "06_mystery_robo
 @pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
 def test_every_lab_has_a_function_exercise(path):
     """Each lab asks the learner to write a method once: a function whose body is `...`,
-    checked by one of odolab.course.function_checks' checks."""
+    checked by one of odolab.course.function_checks' checks.
+    """
     cells = ["".join(c["source"]) for c in editions.read(path)["cells"]
              if c["cell_type"] == "code" and not editions.is_solution(c)]
     exercises = [s for s in cells if "\n    ...\n" in s and "check_" in s]

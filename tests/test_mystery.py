@@ -177,7 +177,8 @@ def test_the_car_bench_predicts_the_laps_orientation_errors_from_a_hypothesis():
 
 def test_the_errors_are_drawn_large_enough_that_the_plan_matters():
     """Over many seeds: the wheels' common scale is off by more than the tolerance (a calibration
-    without a straight line cannot pass), and the car's errors are where the small-angle method fails."""
+    without a straight line cannot pass), and the car's errors are where the small-angle method fails.
+    """
     for seed in range(300):
         g, n = mystery._truth(seed, "diffdrive"), DiffDriveGeometry()
         common = (g.right_wheel_diameter + g.left_wheel_diameter) / (n.right_wheel_diameter + n.left_wheel_diameter)

@@ -81,10 +81,11 @@ def _index_reachable(tmp_path):
 
 
 def test_binder_pins_resolve_for_binders_python(tmp_path):
-    """pip resolves every pin of binder/constraints.txt as wheels for runtime.txt's Python (needs the index).
+    """Pip resolves every pin of binder/constraints.txt as wheels for runtime.txt's Python (needs the index).
 
     runtime.txt names a minor version (repo2docker takes its newest patch release); pins may need a
-    patch release (soupsieve 4.1.4 needs 3.11.5), so this resolves for CI's own patch release of it."""
+    patch release (soupsieve 4.1.4 needs 3.11.5), so this resolves for CI's own patch release of it.
+    """
     if not _index_reachable(tmp_path / "probe"):
         pytest.skip("the package index is not reachable (offline): Binder's resolution is checked in CI")
     minor = (ROOT / "binder" / "runtime.txt").read_text(encoding="utf-8").strip().removeprefix("python-")
@@ -112,7 +113,8 @@ def test_importing_the_kit_leaves_scipy_stats_for_later():
 def test_the_wheel_alone_gives_the_command_line_and_the_course(tmp_path):
     """A fresh virtual environment with the wheel and no extra: the commands a teacher starts with
     exit 0 with no traceback, the student edition included (the notebooks ship inside the package),
-    and notebook 04's stored seed studies are there."""
+    and notebook 04's stored seed studies are there.
+    """
     if not _index_reachable(tmp_path / "probe"):
         pytest.skip("the package index is not reachable (offline): the wheel's install is checked in CI")
     wheel = tmp_path / "wheel"

@@ -22,8 +22,9 @@ def test_the_other_cpu_environment_really_changes_the_kernels(request):
 
 
 def test_a_kernel_started_as_nbval_starts_it_computes_on_the_other_path_with_the_image_backend(request, monkeypatch):
-    """nbval's own kernel start (``--nbval-current-env``) in the session's environment, which the
-    autouse fixture has restored to this machine's for the tests: set back to the notebooks'."""
+    """The kernel start of nbval (``--nbval-current-env``) in the session's environment, which the
+    autouse fixture has restored to this machine's for the tests: set back to the notebooks'.
+    """
     from nbval.kernel import CURRENT_ENV_KERNEL_NAME, start_new_kernel
     for name, value in request.config.notebook_environment.items():
         monkeypatch.setenv(name, value)

@@ -101,7 +101,8 @@ def test_plane_rule_is_the_pair_sum_rule_on_a_parallelogram(z):
 def _planted_walk(motion, samples=30):
     """Joint angles of a body moving by ``motion`` (dx, dy, dθ per sample) over planted paws.
 
-    The (FL, HR) pair is planted, the other pair held 2 cm up."""
+    The (FL, HR) pair is planted, the other pair held 2 cm up.
+    """
     world_paws = _stance(0)
     angles = []
     x = y = th = 0.0
@@ -178,7 +179,8 @@ def test_direct_map_recovers_a_known_speed_map(gain_x, curve_x, gain_w):
 
 def test_direct_map_reports_no_motion_on_an_axis_not_commanded():
     """The paper's GT04 outputs exactly zero on an uncommanded axis: the maps pass through the origin,
-    even when the training walks drift (here 4 mm/s sideways and 0.6 °/s of turn on every walk)."""
+    even when the training walks drift (here 4 mm/s sideways and 0.6 °/s of turn on every walk).
+    """
     commands = [(0.2, 0, 0), (0.3, 0, 0), (-0.25, 0, 0), (0, 0.2, 0), (0, 0, 2.3), (0, 0, 3.1)]
     speeds = [np.tile(c, (500, 1)) for c in commands]
     drift = np.array([0.0, 0.004, np.radians(0.6)]) * 4.0
@@ -337,7 +339,8 @@ def test_protocol_on_walks_walked_before_gives_the_same_result():
 
 def test_joint_sensors_read_the_gearboxs_play_which_the_leg_model_lacks():
     """The simulated robot is richer than MBO's model: each joint sensor reads the motor side of
-    a gearbox with play, off by half of it in the direction the joint moves."""
+    a gearbox with play, off by half of it in the direction the joint moves.
+    """
     walk = [("forward", (wk.paper_instruction((200, 0, 0), 2000),))]
     exact = wk.WalkSetup(backlash=0.0, joint_noise=0.0, joint_resolution=0.0)
     played = wk.WalkSetup(backlash=0.02, joint_noise=0.0, joint_resolution=0.0)
@@ -351,7 +354,8 @@ def test_joint_sensors_read_the_gearboxs_play_which_the_leg_model_lacks():
 
 def test_a_knee_twist_is_a_term_the_triangle_model_cannot_fit():
     """The simulated legs are richer than MBO's 15 parameters: the best triangle model fitted to
-    twisted legs' paws (least squares over all 15) is still off; with no twist it fits exactly."""
+    twisted legs' paws (least squares over all 15) is still off; with no twist it fits exactly.
+    """
     rng = np.random.default_rng(4)
     q = rng.uniform([-0.4, -0.1, 0.3], [0.4, 0.2, 1.4], (200, 4, 3))
     truth = wk.TRUE_LEGS.to_vector()

@@ -69,7 +69,8 @@ def test_binder_badge_opens_the_start_notebook():
 
 def test_binder_keeps_the_teachers_guide_out_of_the_learners_files(tmp_path):
     """Binder runs binder/postBuild in its copy of the repository: the guide, with the answers, goes;
-    the notebooks stay."""
+    the notebooks stay.
+    """
     copy = tmp_path / "repo"
     shutil.copytree(ROOT / "notebooks", copy / "notebooks")
     post_build = ROOT / "binder" / "postBuild"

@@ -1,5 +1,6 @@
 """Docs that cannot go stale: every ``odolab.…`` name that a docstring, a notebook or a README
-mentions is one the package has (a module, or an attribute or dataclass field of one)."""
+mentions is one the package has (a module, or an attribute or dataclass field of one).
+"""
 import dataclasses
 import importlib
 import importlib.util

@@ -1,5 +1,6 @@
 """The apps: a run gives a result, re-enables its button, and follows the sliders; a slider move
-previews the ideal twin's path at once, in the same figure, without running the physics."""
+previews the ideal twin's path at once, in the same figure, without running the physics.
+"""
 import io
 import re
 
@@ -132,7 +133,8 @@ def test_an_app_says_in_its_status_line_what_went_wrong_in_a_callback(monkeypatc
 
 def test_an_ipympl_app_leaves_the_notebooks_backend_alone():
     """Importing ipympl makes it matplotlib's backend; a live app must not turn the notebook's later
-    static figures into widgets (a fresh interpreter: ipympl's import runs once per process)."""
+    static figures into widgets (a fresh interpreter: ipympl's import runs once per process).
+    """
     import subprocess
     import sys
     code = ("import matplotlib; matplotlib.use('agg'); import matplotlib.pyplot as plt\n"
@@ -159,8 +161,9 @@ def _vermillion_pixels(canvas):
 
 
 def test_a_full_render_asked_for_by_the_browser_shows_the_moving_artists():
-    """ipympl's view asks for a full render when it comes up (refresh, draw) or resizes; a full
-    render leaves animated artists out, so the data must be painted over it before it is sent."""
+    """The view of ipympl asks for a full render when it comes up (refresh, draw) or resizes; a full
+    render leaves animated artists out, so the data must be painted over it before it is sent.
+    """
     live = LiveFigure(backend="ipympl")
     (line,) = live.axes[0].plot([0, 1], [0, 1], color="#D55E00", lw=4, animated=True)
     live.draw()
@@ -181,7 +184,8 @@ def test_saving_a_live_figure_leaves_its_later_frames_as_a_full_render_draws_the
     """A learner may save an app's figure (or ipympl make its first frame: a savefig): a saving
     render draws the moving artists itself, and kept as the background it showed every later
     blit the data twice and a moved line also where it was (seen: a browser's first look, CI).
-    PDF and SVG, whose canvases keep no pixels, raised AttributeError from matplotlib."""
+    PDF and SVG, whose canvases keep no pixels, raised AttributeError from matplotlib.
+    """
     live = LiveFigure(backend=backend)
     (line,) = live.axes[0].plot([0, 1], [0, 1], color="#D55E00", lw=4, animated=True)
     live.axes[0].set(xlim=(0, 1), ylim=(0, 1))
@@ -216,7 +220,8 @@ def _inside(ax, points):
 
 def test_a_benchs_hypothesis_stays_in_view_after_a_run():
     """The benches' line-and-spin and lap panels have a categorical x axis set by hand: a run's new
-    limits keep it, so the hypothesis's markers (and the measurements) stay where they are drawn."""
+    limits keep it, so the hypothesis's markers (and the measurements) stay where they are drawn.
+    """
     from odolab.course.mystery import MysteryRobot, _answers, _truth
     from odolab.course.runner import ExperimentRunner, LapRunner
     truth, robot = _truth(5, "diffdrive"), MysteryRobot(5)
@@ -244,7 +249,8 @@ def _miss_mm(app):
 @pytest.mark.parametrize("path", list(DriveApp.PATHS))
 def test_a_run_tells_how_far_the_preview_ends_from_it(path):
     """Beside each run, the status says what its preview is worth: the distance from the preview's
-    end (for the settings just run) to the end of the physical path drawn."""
+    end (for the settings just run) to the end of the physical path drawn.
+    """
     app = DriveApp(backend="image", errors={"right_wheel_diameter": 1.0, "wheel_base": -2.0})
     app.path.value = path
     app.run()
@@ -283,7 +289,8 @@ def test_a_bench_does_not_judge_the_learners_hypothesis():
 def test_every_app_is_in_the_registry_in_its_own_module_and_previews_its_demo_slider():
     """The common checks every live app passes: the registry (``odolab.course.apps()``) knows it, it
     subclasses the public base, it lives in a module of its own (the capstone's two benches share
-    one), and after a run, moving the slider its demonstration names redraws the preview."""
+    one), and after a run, moving the slider its demonstration names redraws the preview.
+    """
     import inspect
 
     from odolab import course

@@ -66,8 +66,9 @@ def test_slip_needs_both_speed_and_a_slippery_floor():
 @pytest.mark.parametrize("mu", [0.3, 0.8])
 def test_a_sideways_slide_is_braked_by_coulomb_friction(mu):
     """A car thrown sideways slides to rest at the deceleration μ·g: every wheel saturates
-    at μ·N (mass splitting sums the four shares), no faster, and the slide ends.  (The light
-    front wheels ride on their kingpins: the loads carry the chassis.)"""
+    at μ·N (mass splitting sums the four shares), no faster, and the slide ends; the light
+    front wheels ride on their kingpins (the loads carry the chassis).
+    """
     world = World(dt=0.01, mu=mu)
     car = CarLikeRobot(world)
     for body in (car.chassis, *car.front):

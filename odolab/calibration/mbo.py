@@ -53,7 +53,8 @@ def _support_paws(geometry, angles):
 def support_pairs(geometry, angles):
     """The support pair at every joint reading by §4's plane rule: 0 where FL and HR carry the
     trunk, 1 where FR and HL do; ``geometry`` a :class:`LegGeometry` (or rows as for
-    :func:`increments`), ``angles`` (N, 4, 3) joint readings in rad.  Returns an array (N,)."""
+    :func:`increments`), ``angles`` (N, 4, 3) joint readings in rad.  Returns an array (N,).
+    """
     return _support_paws(geometry, angles)[2]
 
 

@@ -45,7 +45,8 @@ about a third against the trajectory alone (see the closing note of issue 5)."""
 @dataclass(frozen=True)
 class LogGeometry:
     """What a log's odometry uses: diameters (m; right, left — or the traction wheel),
-    wheel base (m), steering offset (rad, tricycle)."""
+    wheel base (m), steering offset (rad, tricycle).
+    """
 
     wheel_diameters: tuple
     wheel_base: float

@@ -42,7 +42,8 @@ class Calibration:
 
     def to_dict(self):
         """The estimate as JSON: the method, E_b, E_d and the fitted runs' final position RMS
-        (m) before and after (None where the method does not compute it, JSON has no NaN)."""
+        (m) before and after (None where the method does not compute it, JSON has no NaN).
+        """
         def number(x):
             return None if x is None or math.isnan(x) else float(x)
         return {"method": self.method, "E_b": number(self.E_b), "E_d": number(self.E_d),

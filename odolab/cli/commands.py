@@ -35,6 +35,7 @@ def _progress(args):
 
 
 def line_spin(args):
+    """``odolab line-spin``: the TwinCAT paper's protocol on the robot the options describe."""
     true = DiffDriveGeometry(args.true_right_wheel_diameter_mm / 1000 if args.true_right_wheel_diameter_mm
                              else args.true_wheel_diameter_mm / 1000,
                              args.true_left_wheel_diameter_mm / 1000 if args.true_left_wheel_diameter_mm
@@ -53,6 +54,7 @@ def line_spin(args):
 
 
 def paper_twincat(args):
+    """``odolab paper twincat``: Eqs. (14)–(16) recomputed from the paper's own tables."""
     p = twincat.paper_corrections()
     summary = p.to_dict()
     if args.json:
@@ -68,6 +70,7 @@ def paper_twincat(args):
 
 
 def umbmark(args):
+    """``odolab umbmark``: UMBmark's squares each way, the correction, and the squares again."""
     true = DiffDriveGeometry(args.true_right_wheel_diameter_mm / 1000,
                              args.true_left_wheel_diameter_mm / 1000,
                              args.true_wheel_base_mm / 1000)
@@ -92,6 +95,7 @@ def umbmark(args):
 
 
 def track(args):
+    """``odolab track``: the car's servo calibrated, laps each way, every track method judged."""
     result = track_protocol(args.true_eb, args.true_ed, straight=args.straight_m, radius=args.radius_m,
                             runs=args.runs, speed=args.speed_mps, noise=args.noise, seed=args.seed,
                             steering_offset=np.radians(args.steering_offset_deg),
@@ -103,6 +107,7 @@ def track(args):
 
 
 def quadruped(args):
+    """``odolab quadruped``: the quadruped paper's protocol, for one seed or (``--seeds``) several."""
     setup = WalkSetup(floor=args.floor_mu if args.floor_mu is not None else args.floor, backlash=args.backlash,
                       knee_twist=args.knee_twist)
     if args.seeds > 1:
@@ -130,6 +135,7 @@ def _quadruped_json(result, seed):
 
 
 def paper_car(args):
+    """``odolab paper car``: Table 2's E_b and E_d recomputed from Table 1 of the car paper."""
     p = paper_car_corrections(args.radius_m)
     c = p.calibration
     summary = p.to_dict()
@@ -141,12 +147,14 @@ def paper_car(args):
 
 
 def student_edition(args):
+    """``odolab course student-edition``: the notebooks without solutions or outputs."""
     written = editions.write_student_edition(args.out_dir)
     return {"written": [str(p) for p in written]} if args.json else \
         f"the student edition: {len(written)} notebooks in {args.out_dir} (no solutions, no outputs)"
 
 
 def nbgrader_course(args):
+    """``odolab course nbgrader``: the course as an nbgrader course folder."""
     written = classroom.write_course(args.course_dir)
     if args.json:
         return {"course_dir": args.course_dir, "assignments": [p.parent.name for p in written]}
@@ -156,6 +164,7 @@ def nbgrader_course(args):
 
 
 def capstone_seeds(args):
+    """``odolab course capstone-seeds``: each student's capstone seed, from the class secret."""
     from odolab.course import assessment
     key = classroom.capstone_key(bytes.fromhex((Path(args.course_dir) / classroom.SECRET_FILE).read_text().strip()))
     seeds = {student: assessment.student_seed(key, student) for student in args.students}
@@ -163,6 +172,7 @@ def capstone_seeds(args):
 
 
 def tidy(args):
+    """``odolab course tidy``: executed notebooks stripped of what changes from run to run."""
     paths = args.notebooks or sorted(editions.course_folder().glob("*.ipynb"))
     for path in paths:
         editions.write(editions.tidy(editions.read(path)), path)
@@ -182,6 +192,7 @@ def _bench_module():
 
 
 def bench(args):
+    """``odolab bench``: the kit's speed as ratios measured in one run."""
     bench = _bench_module()
     figures = bench.run(runs=args.runs, generations=args.generations, notebooks=not args.no_notebooks)
     args.failed = bool(figures["errors"])             # every figure is still printed; the status says so
@@ -198,12 +209,14 @@ def _dataset_folder(text):
 
 
 def data_list(args):
+    """``odolab data list``: the shipped recordings' names."""
     rows = [{"name": n, "shipped": datasets.packaged(n)} for n in datasets.names()]
     return rows if args.json else "\n".join(f"{r['name']}" + ("" if r["shipped"] else "  (downloaded on first use)")
                                             for r in rows)
 
 
 def data_path(args):
+    """``odolab data path``: where a shipped recording is on this machine."""
     if args.name not in datasets.names():
         raise ValueError(f"NAME {args.name!r} is not a known recording (see `odolab data list`)")
     path = str(datasets.fetch(args.name))
@@ -211,6 +224,7 @@ def data_path(args):
 
 
 def log(args):
+    """``odolab log``: a registered recorded-run method fitted to a recording (OptiOdom layout)."""
     dataset = read_dataset(_dataset_folder(args.dataset_dir))
     c = recorded_experiments.calibrate(dataset, args.method)
     held = recorded_experiments.cross_validate(dataset, args.method) if args.cross_validate else None

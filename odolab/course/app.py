@@ -55,7 +55,8 @@ def _running_loop():
 
 def _float_echo(change):
     """Whether a value change is only rounding: a slider's view snaps a float to its step in
-    floating point (0.8 → 0.8000000000000002) and sends it back when it first shows."""
+    floating point (0.8 → 0.8000000000000002) and sends it back when it first shows.
+    """
     old, new = change["old"], change["new"]
     return isinstance(old, float) and isinstance(new, float) and abs(new - old) <= 1e-9 * max(1.0, abs(old))
 
@@ -81,7 +82,8 @@ class App:
     ``_true`` line, against which the preview's accuracy is told (:meth:`preview_miss`).
 
     Each app declares its ``NAME`` (the bench's key) and ``DEMO_SLIDER``, the label of the error
-    slider its demonstration moves (the bench steps it, the browser test drags it)."""
+    slider its demonstration moves (the bench steps it, the browser test drags it).
+    """
 
     NAME: str
     DEMO_SLIDER: str
@@ -135,7 +137,8 @@ class App:
 
     def preview_miss(self):
         """How far the preview for the settings just run ends from the physics' run: what the
-        preview is worth, told beside it (the twin has no slip, and previews model it in part)."""
+        preview is worth, told beside it (the twin has no slip, and previews model it in part).
+        """
         x, y = self.preview_path()
         tx, ty = self._true.get_data()
         return f"the preview ends {np.hypot(x[-1] - tx[-1], y[-1] - ty[-1]) * 1000:.0f} mm from this run's path"
@@ -179,7 +182,8 @@ class App:
 
     def _safely(self, action):
         """``action()`` for a slider or the button: settings the robot cannot do are said in the
-        status line (a call from a cell raises them as it should)."""
+        status line (a call from a cell raises them as it should).
+        """
         try:
             return action()
         except ValueError as error:

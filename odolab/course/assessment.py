@@ -66,9 +66,11 @@ class Assessment:
 
     @property
     def max_points(self):
+        """The points each part of this kind of capstone is worth ({part: points})."""
         return POINTS[self.kind]
 
     def __repr__(self):
+        """The score, part by part, and what was found, as the capstone's cell prints it."""
         head = ", ".join(f"{k} {self.points.get(k, 0)}/{v}" for k, v in self.max_points.items())
         return "\n".join([f"capstone ({self.kind}): {head}", *(f"  - {n}" for n in self.notes)])
 

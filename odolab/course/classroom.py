@@ -1,4 +1,4 @@
-"""The course as an nbgrader course: the same notebooks, with nbgrader's cell metadata.
+r"""The course as an nbgrader course: the same notebooks, with nbgrader's cell metadata.
 
 The full edition marks each exercise by a pair of cells: the learner's cell (an answer
 ``= None`` or a function whose body is ``...``, and its check call) and, after it, a cell
@@ -16,8 +16,8 @@ from the course's secret (``### BEGIN HIDDEN TESTS``, never released).  Every pr
 beside them (``odolab_secret.txt``, outside ``source/``: a release never holds it).
 
 >>> nb = {"cells": [
-...     {"cell_type": "code", "metadata": {}, "source": "x = None   # your answer\\ncheck_x(x)"},
-...     {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 2\\nassert check_x(x)\\ncheck_x(x)"}],
+...     {"cell_type": "code", "metadata": {}, "source": "x = None   # your answer\ncheck_x(x)"},
+...     {"cell_type": "code", "metadata": {"tags": ["solution"]}, "source": "x = 2\nassert check_x(x)\ncheck_x(x)"}],
 ...     "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
 >>> learner, test = graded(nb, "demo", secret=b"k")["cells"]
 >>> print(learner["source"])
@@ -220,7 +220,8 @@ def graded(notebook, assignment, secret):
 def write_course(course_dir, source=None, secret=None):
     """Write an nbgrader course to ``course_dir`` (new or empty) from the full edition in ``source``
     (default the course's notebooks); ``secret`` (bytes) defaults to a fresh random one.
-    Returns the notebooks written."""
+    Returns the notebooks written.
+    """
     source = Path(source) if source is not None else editions.course_folder()
     course = Path(course_dir)
     if course.exists() and any(course.iterdir()):

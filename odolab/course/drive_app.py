@@ -61,6 +61,7 @@ class DriveApp(App):
         figure.draw()
 
     def settings(self):
+        """The sliders' and the drive panel's values (what a run depends on)."""
         return (tuple(s.value for s in self.errors.values()), self.path.value, self.speed.value, self.mu.value)
 
     def true_geometry(self):

@@ -63,16 +63,19 @@ def student_edition(notebook):
 
 
 def read(path):
+    """The notebook at ``path`` as a JSON dict."""
     return json.loads(Path(path).read_text(encoding="utf-8"))
 
 
 def write(notebook, path):
+    """Write ``notebook`` (a JSON dict) to ``path`` as Jupyter writes it (indent 1, UTF-8)."""
     Path(path).write_text(json.dumps(notebook, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
 def course_folder():
     """The course's notebooks: ``notebooks/`` of the source checkout this package runs from, else
-    the copy installed with the package (``odolab.course.notebooks``: the notebooks, not the guide)."""
+    the copy installed with the package (``odolab.course.notebooks``: the notebooks, not the guide).
+    """
     checkout = Path(__file__).resolve().parents[2] / "notebooks"
     if checkout.is_dir():
         return checkout
@@ -85,7 +88,8 @@ def course_folder():
 
 def write_student_edition(out_dir, source=None):
     """Write every notebook of ``source`` (default :func:`course_folder`) to ``out_dir`` as
-    :func:`student_edition`; return the paths written.  The teacher's guide is not copied."""
+    :func:`student_edition`; return the paths written.  The teacher's guide is not copied.
+    """
     source = Path(source) if source is not None else course_folder()
     out = Path(out_dir)
     if out.exists() and any(out.iterdir()):

@@ -23,9 +23,11 @@ class Check:
     message: str
 
     def __repr__(self):
+        """The verdict as the learner reads it: ✅ or ❌ and the sentence."""
         return ("✅ Right: " if self.ok else "❌ Not yet: ") + self.message
 
     def __bool__(self):
+        """Whether the answer is right (``assert check_…(answer)`` passes on a right one)."""
         return self.ok
 
 
@@ -95,7 +97,7 @@ def _close(value, truth, tolerance, what, unit, hint):
 
 
 def check_increments_per_metre(answer):
-    """How many encoder increments does 1 m of wheel travel give (100 mm wheel)?"""
+    """Check the answer to: how many encoder increments does 1 m of wheel travel give (100 mm wheel)."""
     value, problem = _number(answer, "increments_per_metre")
     if problem is not None:
         return problem
@@ -106,7 +108,7 @@ def check_increments_per_metre(answer):
 
 @answer_required
 def check_curving_wheel(answer):
-    """Which wheel must be larger for the robot to curve left when driving 'straight'?"""
+    """Check the answer to: which wheel must be larger for the robot to curve left when driving 'straight'."""
     if _word(answer, ("right",)):
         return Check(True, "a larger right wheel travels further per turn, so the robot "
                            "turns toward the smaller, left wheel: it curves left.")
@@ -146,7 +148,7 @@ def check_alpha_from_table1(answer_deg):
 
 
 def check_straight_for_eq2(answer_m, radius_m):
-    """For which straight length S does Lee's γ = (π/2)·β (Eq. 2) hold on a track of radius ρ?"""
+    """Check the answer to: for which straight length S does Lee's γ = (π/2)·β (Eq. 2) hold on a track of radius ρ."""
     value, problem = _number(answer_m, "straight_m")
     if problem is not None:
         return problem
@@ -157,7 +159,7 @@ def check_straight_for_eq2(answer_m, radius_m):
 
 @answer_required
 def check_method_for_large_errors(answer):
-    """Which method still recovers E_b and E_d when the errors are large (8 %)?"""
+    """Check the answer to: which method still recovers E_b and E_d when the errors are large (8 %)."""
     if (word := _word(answer, ("exact", "least_squares", "least squares"))):
         return Check(True, f"'{word}' uses no small-angle approximation, so its error does not "
                            "grow with the size of the systematic error.")
@@ -167,7 +169,7 @@ def check_method_for_large_errors(answer):
 
 @answer_required
 def check_what_agrees(answer):
-    """Across datasets recorded with wrong nominal values, which UMBmark estimate agrees?"""
+    """Check the answer to: across datasets recorded with wrong nominal values, which UMBmark estimate agrees."""
     if _word(answer, ("b/D", "wheel_base/diameter", "wheel base/diameter", "ratio")):
         return Check(True, "a square only sees angles, and angles depend on wheel travel over wheel "
                            "base: D/b. The common scale needs a distance, i.e. a straight-line test.")
@@ -177,7 +179,7 @@ def check_what_agrees(answer):
 
 @answer_required
 def check_support_pair(answer):
-    """Paw heights FL −121, FR −112, HL −118, HR −119 mm: which diagonal pair carries the robot?"""
+    """Check the answer to: paw heights FL −121, FR −112, HL −118, HR −119 mm; which diagonal pair carries the robot."""
     word = _word(answer, ("FL+HR", "FR+HL"))
     if word is None:
         return Check(False, f"answer with a diagonal pair, 'FL+HR' or 'FR+HL' (got {answer!r}).")
@@ -203,7 +205,9 @@ def check_table2_error_rate(answer):
 
 @answer_required
 def check_leg_error_direction(answer):
-    """True lower legs 8 % longer than nominal: does MBO with nominal legs under- or overestimate?"""
+    """Check the answer to: true lower legs 8 % longer than nominal; does MBO with nominal legs
+    under- or overestimate.
+    """
     word = _word(answer, ("under", "over", "underestimate", "overestimate", "underestimates", "overestimates"))
     if word is None:
         return Check(False, f"answer 'under' or 'over' (got {answer!r}).")

@@ -88,7 +88,8 @@ def _code_objects(fn):
 
 def _reachable(fn):
     """Every object ``fn`` can reach by a name: its globals, closure and imports, and their
-    attributes that its code names (``odolab.kinematics.odometry.step`` as well as ``step``)."""
+    attributes that its code names (``odolab.kinematics.odometry.step`` as well as ``step``).
+    """
     codes = _code_objects(fn)
     names = {n for code in codes for n in code.co_names} | {n for code in codes for n in code.co_freevars}
     scope = {**vars(builtins), **getattr(fn, "__globals__", {})}
@@ -127,7 +128,8 @@ def kit_calls(fn, solutions):
 
 def check_function(fn, cases, *, atol, rtol=1e-9, solutions=()):
     """Call ``fn(*case.args)`` on every case and compare with ``case.expected`` (to ``atol``/``rtol``);
-    a ``fn`` that calls one of the kit's ``solutions`` fails, saying so."""
+    a ``fn`` that calls one of the kit's ``solutions`` fails, saying so.
+    """
     if not callable(fn):
         return Check(False, f"{UNANSWERED}: define a function, got {fn!r}.")
     name = getattr(fn, "__name__", "your function")
@@ -189,6 +191,7 @@ def check_pose_update(fn, *, salt=None):
 # -- 02: the TwinCAT corrections (Eqs. 15–16) and UMBmark ------------------------------
 
 def corrections_cases(salt=None):
+    """The cases :func:`check_corrections` tries: named ones, then random ones (``salt``: other draws)."""
     rng = _rng(2, salt)
     named = [("zero errors", 0.0, 0.0), ("the paper's line and spin", -0.00081, 0.00302),
              ("a negative spin error", 0.002, -0.004)]
@@ -207,6 +210,7 @@ def check_corrections(fn, *, salt=None):
 
 
 def rescale_cases(salt=None):
+    """The cases :func:`check_rescale` tries: named ones, then random ones (``salt``: other draws)."""
     rng = _rng(8, salt)
     named = [("a line with no error", (0.1, 0.1, 0.55), 0.0), ("a line 1 % long", (0.1002, 0.0998, 0.548), 0.01),
              ("a negative error (the line 2 % short)", (0.101, 0.1, 0.56), -0.02)]
@@ -226,6 +230,7 @@ def check_rescale(fn, *, salt=None):
 
 
 def umbmark_cases(salt=None):
+    """The cases :func:`check_umbmark` tries: named ones, then random ones (``salt``: other draws)."""
     rng = _rng(3, salt)
     named = [("no error at all", 0.0, 0.0), ("only the wheel base wrong (x_cw = x_ccw)", 0.05, 0.05),
              ("only the wheels unequal (x_cw = −x_ccw)", 0.04, -0.04), ("a negative error", -0.07, -0.01)]
@@ -252,6 +257,7 @@ def _lap_counts(d_r, d_l, tread, path, turn, n):
 
 
 def exact_inversion_cases(salt=None):
+    """The cases :func:`check_exact_inversion` tries: named ones, then random ones (``salt``: other draws)."""
     rng = _rng(4, salt)
     n, path = 1024, 7.712
     named = [("no error at all", 0.1005, 0.1005, 0.30), ("the paper's car", 0.1026, 0.0984, 0.3105),
@@ -286,7 +292,8 @@ def _awkward_stances():
     """Stances that tell §4's plane rule from its look-alikes: a lifted paw lowest of all (the body
     rolled along the other diagonal), a stride whose footprint is no parallelogram (the diagonal
     sums disagree with the plane), hind paws crossed under the body (the plane's normal, taken
-    from the paws in order, points down)."""
+    from the paws in order, points down).
+    """
     rolled = _stance()
     rolled[:, 2] += 0.5 * (rolled[:, 0] - rolled[:, 1]) + np.array([0.0, 0.015, 0.015, 0.0])
     stride = np.array([[0.13, 0.07, -0.13], [0.07, -0.07, -0.13], [-0.07, 0.07, -0.13], [-0.07, -0.07, -0.11]])
@@ -302,6 +309,7 @@ def _awkward_stances():
 
 
 def support_pair_cases(salt=None):
+    """The cases :func:`check_support_pair_rule` tries: named stances, awkward ones, random ones."""
     rng = _rng(5, salt)
     out = []
     for name, lift in (("FL and HR down, the others lifted 15 mm", (0, 0.015, 0.015, 0)),
@@ -324,6 +332,7 @@ def check_support_pair_rule(fn, *, salt=None):
 
 
 def stance_step_cases(salt=None):
+    """The cases :func:`check_stance_step` tries: named steps, then random ones (``salt``: other draws)."""
     rng = _rng(6, salt)
     named = [("standing still", (0.07, 0.06), (-0.07, -0.06), (0.07, 0.06), (-0.07, -0.06)),
              ("a straight step (paws move back 2 cm)", (0.07, 0.06), (-0.07, -0.06), (0.05, 0.06), (-0.09, -0.06)),
@@ -352,7 +361,8 @@ def check_stance_step(fn, *, salt=None):
 
 def _turned(run, angle):
     """The same run recorded in a world frame turned by ``angle`` rad: its errors in its own start
-    frame do not change, its errors in the world frame turn with it."""
+    frame do not change, its errors in the world frame turn with it.
+    """
     c, s = np.cos(angle), np.sin(angle)
     xy = run.pose[:, :2] @ np.array([[c, s], [-s, c]])
     return dataclasses.replace(run, pose=np.column_stack([xy, run.pose[:, 2] + angle]))
@@ -388,7 +398,8 @@ def residual_cases(dataset, salt=None):
 
 def check_residuals(fn, dataset, *, salt=None):
     """``fn(p, runs, metadata)`` → the runs' final position errors (true − odometry, each in its run's
-    start frame), flattened (m); the check picks the dataset's runs it tries, and one turned by 90°."""
+    start frame), flattened (m); the check picks the dataset's runs it tries, and one turned by 90°.
+    """
     if dataset.metadata.robot != "diff":
         raise ValueError(f"dataset must be of a differential drive, got robot {dataset.metadata.robot!r}")
     return check_function(fn, residual_cases(dataset, salt), atol=1e-9)

@@ -57,6 +57,7 @@ class LineSpinApp(App):
         self.figure.draw()
 
     def settings(self):
+        """The sliders' and the drive panel's values (what a run depends on)."""
         return (tuple(s.value for s in self.errors.values()), self.test.value, self.speed.value)
 
     def true_geometry(self):
@@ -74,6 +75,7 @@ class LineSpinApp(App):
         return drive_once(self.TESTS[self.test.value](self.speed.value), self.true_geometry(), seed=self.seed)
 
     def preview_path(self):
+        """The ideal twin's path (x, y arrays, m) for the sliders' current values."""
         key = (self.test.value, self.speed.value)
         if key not in self._counts:
             self._counts[key] = ideal_counts(self.TESTS[key[0]](key[1]))

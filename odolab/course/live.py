@@ -1,4 +1,4 @@
-"""Figures that stay: one matplotlib figure per app, its artists updated in place.
+r"""Figures that stay: one matplotlib figure per app, its artists updated in place.
 
 A :class:`LiveFigure` is drawn once and then only changed: an app moves its lines
 (``set_data``), points (``set_offsets``) and texts, and calls :meth:`LiveFigure.draw`.
@@ -15,7 +15,7 @@ stored outputs do not depend on which of the two is active.
 >>> live = LiveFigure(backend="image")
 >>> (line,) = live.axes[0].plot([0, 1], [0, 1])
 >>> line.set_data([0, 1], [1, 0]); live.draw(); bytes(live.widget.value[:4])
-b'\\x89PNG'
+b'\x89PNG'
 """
 from __future__ import annotations
 
@@ -81,7 +81,8 @@ class LiveFigure:
         out anew (titles and labels set after the first one get their room); a blit never moves it.
         A saving render (``savefig``, or ipympl's first frame) draws the moving artists itself and
         sends nothing: kept as the background, it would show the data twice, and a moved artist
-        also where it was, in every later blit."""
+        also where it was, in every later blit.
+        """
         if event.canvas.is_saving():
             return
         self._background = event.canvas.copy_from_bbox(self.figure.bbox)
@@ -96,7 +97,8 @@ class LiveFigure:
         """Show the data artists' new values: a :meth:`blit` while every axis still frames its
         data, else new limits for the axes that do not and a full :meth:`draw`.  A direction whose
         limits were set by hand (its autoscale off: a categorical axis, say) keeps them as the
-        least it shows, widened only as far as the data need."""
+        least it shows, widened only as far as the data need.
+        """
         if self._hand is None:                    # the hand-set limits, as the app first drew them
             self._hand = [(None if ax.get_autoscalex_on() else ax.get_xlim(),
                            None if ax.get_autoscaley_on() else ax.get_ylim()) for ax in self.axes]
@@ -126,7 +128,8 @@ class LiveFigure:
     def _whole_frame(self):
         """Have ipympl send the next frame whole, not as a diff over the last one: the browser
         drops a frame that a newer one replaces before it has loaded, and a dropped diff would
-        leave stale pixels (seen: a bench's markers a third drawn after Run All on a busy machine)."""
+        leave stale pixels (seen: a bench's markers a third drawn after Run All on a busy machine).
+        """
         if self.backend == "ipympl":
             self.figure.canvas._force_full = True     # matplotlib's WebAgg flag for a full frame
 
@@ -142,8 +145,9 @@ class LiveFigure:
 
 
 def _ipympl():
-    """ipympl's canvas and figure manager, imported without switching the notebook's backend
-    (importing ``ipympl`` makes itself matplotlib's backend; the notebook's figures must stay as they are)."""
+    """The canvas and figure manager of ipympl, imported without switching the notebook's backend
+    (importing ``ipympl`` makes itself matplotlib's backend; the notebook's figures must stay as they are).
+    """
     import matplotlib
     before = dict.__getitem__(matplotlib.rcParams, "backend")     # unresolved: pyplot may not have chosen yet
     from ipympl.backend_nbagg import Canvas, FigureManager
@@ -159,7 +163,8 @@ def _collection_points(ax):
 
 def _frames(ax, fill=0.4):
     """Whether the view of ``ax`` still holds all its visible data, and fills at least ``fill``
-    of it in one direction or the other (so a result that shrank gets a closer view)."""
+    of it in one direction or the other (so a result that shrank gets a closer view).
+    """
     artists = [line.get_xydata() for line in ax.lines if line.get_visible() and line.get_label()[0] != "_"]
     points = [p for p in artists + _collection_points(ax) if len(p)]
     if not points:

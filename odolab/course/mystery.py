@@ -93,6 +93,7 @@ class MysteryRobot:
         self._steering = None                     # the car's servo calibration, once it is done
 
     def __repr__(self):
+        """The robot's seed and kind: what the learner may see (not its geometry)."""
         return f"MysteryRobot(seed={self.seed}, kind={self.kind!r})"
 
     def _fresh_seed(self):
@@ -121,7 +122,8 @@ class MysteryRobot:
 
     def umbmark(self, side=2.0, runs=3, nominal=None, progress=False):
         """UMBmark squares (differential drive): end-point errors (true − odometry) of the CW
-        and the CCW runs, arrays (runs, 2) in m, in each run's start frame."""
+        and the CCW runs, arrays (runs, 2) in m, in each run's start frame.
+        """
         self._need("diffdrive")
         belief, n = nominal or self.nominal, self.experiments + 1
         cw, ccw, _ = square_errors(belief, _truth(self.seed, self.kind), side, runs, seed=self._fresh_seed(),
@@ -130,9 +132,10 @@ class MysteryRobot:
         return cw, ccw
 
     def track(self, runs=10, straight=1.5, radius=0.75, progress=False):
-        """Laps of the stadium track each way (car): :class:`~odolab.experiments.laps.TrackRun`\\ s
+        r"""Laps of the stadium track each way (car): :class:`~odolab.experiments.laps.TrackRun`\ s
         with their Stargazer readings, after the steering servo's calibration (the first call
-        calibrates it, an experiment of its own; later laps use that calibration, as a lab does)."""
+        calibrates it, an experiment of its own; later laps use that calibration, as a lab does).
+        """
         self._need("carlike")
         true, n = _truth(self.seed, self.kind), self.experiments + 1
         if self._steering is None:
@@ -152,7 +155,8 @@ class MysteryRobot:
 @dataclasses.dataclass(frozen=True)
 class Experiment:
     """One entry of a robot's log: the ``n``-th experiment (its first seed's number), the
-    method called with ``args`` (``call``), and what it ``measured`` (lists of numbers: the readings it returned)."""
+    method called with ``args`` (``call``), and what it ``measured`` (lists of numbers: the readings it returned).
+    """
 
     n: int
     call: str

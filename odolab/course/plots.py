@@ -68,7 +68,8 @@ def test_bars(ax, kit, paper=None, title=""):
 
 def estimate_spread(ax, estimates, truth=None, unit=""):
     """Repeated estimates of one quantity ({label: values}): every trial as a dot, and the mean
-    ± one standard deviation as an error bar, so the spread shows beside the bias."""
+    ± one standard deviation as an error bar, so the spread shows beside the bias.
+    """
     for i, values in enumerate(estimates.values()):
         v = np.asarray(values, dtype=float)
         ax.plot(np.full(v.size, i) + np.linspace(-0.12, 0.12, v.size), v, "o", ms=4, alpha=0.6,
@@ -139,7 +140,8 @@ def final_position_clouds(ax, result, direction, methods=("uncalibrated", "small
 
 def track_paths(ax, true_path, paths, title=""):
     """Fig. 10: a lap's true path and each method's odometry ({method: poses (n, 3)}, m)
-    (:meth:`~odolab.experiments.track.TrackResult.paths` gives them)."""
+    (:meth:`~odolab.experiments.track.TrackResult.paths` gives them).
+    """
     ax.plot(true_path[:, 0], true_path[:, 1], color=COLORS["true"], lw=2, label="true path")
     for name, path in paths.items():
         ax.plot(path[:, 0], path[:, 1], color=METHOD_COLORS[name], lw=1.4, ls="--", label=name)
@@ -153,7 +155,8 @@ def track_paths(ax, true_path, paths, title=""):
 
 def sweep(ax, sizes, residuals, quantity="E_b", linestyle="-", suffix=""):
     """Signed residual (estimate − truth) of each method against the injected error size (%),
-    on a symmetric-log axis (linear within ±1e-5), so a sign shows; ``suffix`` labels the model."""
+    on a symmetric-log axis (linear within ±1e-5), so a sign shows; ``suffix`` labels the model.
+    """
     for name, values in residuals.items():
         ax.plot(np.asarray(sizes) * 100, values, marker="o" if linestyle == "-" else ".", ls=linestyle,
                 color=METHOD_COLORS[name], label=name + suffix)
@@ -167,7 +170,8 @@ def sweep(ax, sizes, residuals, quantity="E_b", linestyle="-", suffix=""):
 
 def log_paths(ax, truth, paths):
     """A recorded run: its ground truth (n, 3) and the odometry of each named path ({label: (n, 3)}, m)
-    (:func:`~odolab.experiments.recorded.odometry_paths` gives them)."""
+    (:func:`~odolab.experiments.recorded.odometry_paths` gives them).
+    """
     ax.plot(truth[:, 0], truth[:, 1], color=COLORS["true"], lw=2, label="ground truth")
     styles = (COLORS["odometry"], COLORS["calibrated"], COLORS["ccw"], COLORS["cw"], COLORS["paper"])
     for (label, path), color in zip(paths.items(), styles, strict=False):   # as many styles as it needs
@@ -216,7 +220,8 @@ def gait_diagram(ax, angles, legs=None, dt=None, seconds=2.0):
 
 def walk_paths(ax, log, paths):
     """A walk seen from above (m): the true path, each method's odometry ({method: poses (n, 3)},
-    :func:`~odolab.experiments.quadruped.odometry_paths` gives them) and the camera's reading."""
+    :func:`~odolab.experiments.quadruped.odometry_paths` gives them) and the camera's reading.
+    """
     ax.plot(log.pose[:, 0], log.pose[:, 1], color=COLORS["true"], lw=2.2, label="true path")
     for name, p in paths.items():
         ax.plot(p[:, 0], p[:, 1], color=QUADRUPED_COLORS[name], lw=1.5, ls="--", label=QUADRUPED_LABELS[name])

@@ -51,7 +51,8 @@ class _Bench(App):
 
     def preview_miss(self):
         """Nothing: a bench's preview is the learner's hypothesis, not a sketch of the run, and how far
-        it ends from the run is the learner's to judge."""
+        it ends from the run is the learner's to judge.
+        """
         return None
 
     def _hide_preview(self):
@@ -116,6 +117,7 @@ class ExperimentRunner(_Bench):
         figure.draw()
 
     def settings(self):
+        """The hypothesis sliders, the experiment chosen and the belief it runs with (what a run depends on)."""
         return (tuple(s.value for s in self.errors.values()), self.experiment.value, self.belief.value)
 
     def hypothesis(self):
@@ -235,6 +237,7 @@ class LapRunner(_Bench):
         figure.draw()
 
     def settings(self):
+        """The hypothesis sliders and the laps each way (what a run depends on)."""
         return (tuple(s.value for s in self.errors.values()), self.laps.value)
 
     def hypothesis(self):

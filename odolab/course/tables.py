@@ -159,7 +159,8 @@ def format_quadruped_errors(result):
 
 def format_seed_study(study):
     """The quadruped protocol over several seeds, from :meth:`~odolab.experiments.seeds.SeedStudy.to_dict`:
-    each seed's median-of-ratios figures, their median and range, and the Wilcoxon test per group."""
+    each seed's median-of-ratios figures, their median and range, and the Wilcoxon test per group.
+    """
     groups = ("steady", "sequence", "mixed")
     keys = ["mbo_over_direct", "mbo_over_direct_engine"] + [
         f"median_ratio/{g}/{b}" for g in groups for b in ("direct", "direct_engine")]
@@ -185,7 +186,8 @@ def format_seed_study(study):
 def format_ablation(studies):
     """Seed studies of one robot with and without terms (``{variant: SeedStudy.to_dict()}``): each
     variant's acceptance figures over the seeds, median [min, max], and per group MBO's wins
-    against each baseline with the pooled Wilcoxon test's p."""
+    against each baseline with the pooled Wilcoxon test's p.
+    """
     groups = ("steady", "sequence", "mixed")
     lines = [f"  {'variant':8} {'MBO/GT04':>18} {'MBO/engine map':>18}   MBO's wins of n walks (p): "
              + ", ".join(groups)]
@@ -230,7 +232,8 @@ def format_scatter(kit, paper, tests):
 def format_lap_scatter(kits, paper):
     """How much two methods' errors differ from lap to lap: the kit's paired differences' s.d.
     (``kits``: {label: :meth:`~odolab.experiments.track.TrackResult.t_tests`}) beside the range that
-    the paper's Table 4 implies (:func:`odolab.calibration.carlike.paper_lap_scatter`), in mm and °."""
+    the paper's Table 4 implies (:func:`odolab.calibration.carlike.paper_lap_scatter`), in mm and °.
+    """
     head = "".join(f" {label:>18}" for label in kits)
     lines = ["Lap-to-lap s.d. of the difference between the two methods' errors (kit: small_angle − paper; "
              "paper: Lee − proposed)",

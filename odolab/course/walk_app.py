@@ -69,6 +69,7 @@ class WalkApp(App):
         figure.draw()
 
     def settings(self):
+        """The sliders' and the drive panel's values (what a run depends on)."""
         return (tuple(s.value for s in self.errors.values()), tuple(s.value for s in self.command.values()),
                 self.floor.value)
 
@@ -80,7 +81,8 @@ class WalkApp(App):
 
     def instructions(self):
         """The walk command as one instruction, {C(x mm/s, y mm/s, θ °/s), T ms} (a ValueError if the
-        gait cannot walk it)."""
+        gait cannot walk it).
+        """
         c = self.command
         instruction = wk.paper_instruction((c["x"].value, c["y"].value, c["theta"].value),
                                            c["duration"].value * 1000)
@@ -88,6 +90,7 @@ class WalkApp(App):
         return (instruction,)
 
     def setup(self):
+        """The lab the sliders describe: the floor chosen and the true legs (a WalkSetup)."""
         return wk.WalkSetup(floor=self.floor.value, legs=self.true_legs())
 
     def simulate(self):

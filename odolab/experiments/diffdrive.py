@@ -142,7 +142,8 @@ def ideal_counts(program, nominal=DiffDriveGeometry(), setup=Setup()):
 
 def ideal_path(counts, true, increments_per_rev=INCREMENTS_PER_REV_TWINCAT):
     """The true axle path (n, 3) of an ideal robot of geometry ``true`` whose encoders logged ``counts``:
-    each wheel's travel, counts × π·D_true/N (Eq. 14), integrated along exact arcs (Eqs. 5–10)."""
+    each wheel's travel, counts × π·D_true/N (Eq. 14), integrated along exact arcs (Eqs. 5–10).
+    """
     sf = scale_factor(np.array([true.right_wheel_diameter, true.left_wheel_diameter]), increments_per_rev)
     return from_counts(counts, sf, true.wheel_base, "arc")
 

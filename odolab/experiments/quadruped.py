@@ -35,7 +35,8 @@ class Case:
 
     def error(self, method):
         """Errors of ``method`` against the true displacement: position (mm), heading (°),
-        combined ‖diag(1, 1, 10)·ΔS‖ (mm, Eq. 4's weights) and the error rate (combined / ‖W·S‖)."""
+        combined ‖diag(1, 1, 10)·ΔS‖ (mm, Eq. 4's weights) and the error rate (combined / ‖W·S‖).
+        """
         d = mbo.to_paper_units(getattr(self, method)) - mbo.to_paper_units(self.true)
         combined = float(np.linalg.norm(d * mbo.WEIGHTS))
         scale = float(np.linalg.norm(mbo.to_paper_units(self.true) * mbo.WEIGHTS))
@@ -116,7 +117,8 @@ class QuadrupedResult:
 def evaluate(log, direct_maps, legs, nominal=NOMINAL_LEGS):
     """Displacements of one test walk by every method, as a :class:`Case`.
 
-    ``direct_maps`` holds the command map and the engine-speed map."""
+    ``direct_maps`` holds the command map and the engine-speed map.
+    """
     command_map, engine_map = direct_maps
     return Case(log.name, _group(log.name, log.instructions), log.measured, log.true,
                 direct.path(command_map, log.command, JOINT_PERIOD)[-1],
@@ -126,7 +128,8 @@ def evaluate(log, direct_maps, legs, nominal=NOMINAL_LEGS):
 
 def odometry_paths(log, direct_maps, legs):
     """{method: the walk's odometric poses (n, 3)}: the command map (GT04), the engine-speed
-    map and MBO with ``legs``, for drawing (m, rad)."""
+    map and MBO with ``legs``, for drawing (m, rad).
+    """
     command_map, engine_map = direct_maps
     return {"direct": direct.path(command_map, log.command, JOINT_PERIOD),
             "direct_engine": direct.path(engine_map, log.engine_speed, JOINT_PERIOD),
@@ -147,7 +150,8 @@ def calibrate_direct(training, signal="command"):
 
 def protocol_walks(setup=WalkSetup(), seed=0, progress=False):
     """The protocol's walks, side by side in one world: Table 1's training walks and the
-    test walks (Tables 2–3 and the mixed motions), as (training, tests)."""
+    test walks (Tables 2–3 and the mixed motions), as (training, tests).
+    """
     logs = walk(TRAINING + EXPERIMENT1 + EXPERIMENT2 + MIXED, setup, seed=seed, progress=progress)
     return tuple(logs[:len(TRAINING)]), tuple(logs[len(TRAINING):])
 

@@ -74,7 +74,8 @@ def held_out_errors(dataset, method="least_squares"):
 
 def cross_validate(dataset, method="least_squares"):
     """Held-out final position RMS (m) before and after, over all held-out runs
-    (:func:`held_out_errors`)."""
+    (:func:`held_out_errors`).
+    """
     before, after = held_out_errors(dataset, method)
     return position_rms(before), position_rms(after)
 
@@ -95,7 +96,8 @@ class HeldOutComparison:
 
     def paired_test(self, a="least_squares", b="umbmark"):
         """Wilcoxon signed-rank test (scipy.stats.wilcoxon) of the per-run error magnitudes
-        of ``a`` against ``b``, pooled over the datasets; returns (statistic, p)."""
+        of ``a`` against ``b``, pooled over the datasets; returns (statistic, p).
+        """
         from scipy import stats  # here, not at the top: scipy.stats is slow to import
         ea, eb = (np.hypot(*np.vstack(list(self.errors[m].values())).T) for m in (a, b))
         res = stats.wilcoxon(ea, eb)

@@ -71,7 +71,8 @@ class ScatterStudy:
 
     def between(self):
         """The sessions' own standard deviation per test (one-way random effects, by moments):
-        s_b² = var(the seeds' means) − s²/runs, zero where that is negative."""
+        s_b² = var(the seeds' means) − s²/runs, zero where that is negative.
+        """
         within = np.array(list(self.pooled().values()))
         excess = np.var(self.offsets, axis=0, ddof=1) - within ** 2 / self.runs
         return dict(zip(TESTS, map(float, np.sqrt(np.maximum(excess, 0.0))), strict=True))

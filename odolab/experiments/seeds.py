@@ -53,7 +53,8 @@ class GroupTest(NamedTuple):
 
     ``n`` walks, MBO's error the smaller in ``wins`` of them; ``median_difference`` is the
     median of MBO's combined error minus the baseline's (mm, 10 mm per °); ``statistic`` and
-    ``p`` are scipy's two-sided Wilcoxon signed-rank test of those differences."""
+    ``p`` are scipy's two-sided Wilcoxon signed-rank test of those differences.
+    """
 
     group: str
     baseline: str
@@ -73,7 +74,8 @@ def ratio_of_medians(result, baseline="direct", groups=("sequence", "mixed")):
 
 def ratios(result):
     """{name: value} of one protocol's ratios: today's two acceptance figures, then per group and
-    baseline the median of ratios (``median_ratio/…``) and the ratio of medians (``ratio_of_medians/…``)."""
+    baseline the median of ratios (``median_ratio/…``) and the ratio of medians (``ratio_of_medians/…``).
+    """
     out = {"mbo_over_direct": result.mbo_over_direct, "mbo_over_direct_engine": result.mbo_over_direct_engine}
     for group in GROUPS:
         for baseline in BASELINES:
@@ -91,7 +93,8 @@ class SeedStudy:
 
     def to_dict(self):
         """The study's figures as JSON-ready data: its seeds and search, each seed's :func:`ratios`,
-        their :meth:`summary` and the :meth:`paired_tests` (what :func:`stored` reads back)."""
+        their :meth:`summary` and the :meth:`paired_tests` (what :func:`stored` reads back).
+        """
         fits = [r.fit for r in self.results]
         return {"seeds": list(self.seeds), "generations": fits[0].generations if fits[0] else None,
                 "per_seed": self.per_seed(), "summary": self.summary(),
@@ -134,7 +137,8 @@ def seed_study(setup=WalkSetup(), seed=0, seeds=6, maxiter=60, popsize=8, progre
 
 def stored():
     """The studies stored with the package: {search name (:data:`SEARCHES`): :meth:`SeedStudy.to_dict`,
-    "ablation": {variant (:data:`ABLATION`): the same}}."""
+    "ablation": {variant (:data:`ABLATION`): the same}}.
+    """
     return json.loads(STORED.read_text(encoding="utf-8"))
 
 

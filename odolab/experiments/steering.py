@@ -123,7 +123,8 @@ def steering_calibration(steering, nominal=CarGeometry(), true=None, commands=(-
 
 def _steady(log):
     """Poses of a constant-command run at steady speed: moving at ≥ 90 % of its top
-    speed, past the first third of that stretch (the start transient)."""
+    speed, past the first third of that stretch (the start transient).
+    """
     v = np.hypot(*np.diff(log.pose[:, :2], axis=0).T) / np.diff(log.time)
     moving = np.flatnonzero(v >= 0.9 * v.max())
     return log.pose[moving[len(moving) // 3:]]

@@ -1,2 +1,3 @@
 """Kinematics: every robot's geometry, the odometry update rules and their shared helpers, the legs, and a
-car's count logs re-integrated with any geometry (:mod:`~odolab.kinematics.reintegration`)."""
+car's count logs re-integrated with any geometry (:mod:`~odolab.kinematics.reintegration`).
+"""

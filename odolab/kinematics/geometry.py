@@ -129,6 +129,7 @@ class LegGeometry:
     """Zero corrections of rotator, abductor and knee, added to every reading (rad)."""
 
     def __post_init__(self):
+        """Each field as a tuple of its size, every value finite and in its range."""
         for f, size in zip(fields(self), (3, 3, 2, 2, 2, 3), strict=True):
             value = getattr(self, f.name)
             if np.shape(value) != (size,):
@@ -153,7 +154,8 @@ class LegGeometry:
 
     def perturbed(self, upper=0.0, lower=0.0, zero=(0.0, 0.0, 0.0), hip=(0.0, 0.0, 0.0)):
         """A copy with errors added: segment lengths scaled by (1 + ``upper``/``lower``)
-        on every leg, joint ``zero`` offsets (rad) and a ``hip`` offset (m) of every rotator."""
+        on every leg, joint ``zero`` offsets (rad) and a ``hip`` offset (m) of every rotator.
+        """
         check_range("upper", upper, -0.3, 0.3)
         check_range("lower", lower, -0.3, 0.3)
         hip = np.asarray(hip, dtype=float)

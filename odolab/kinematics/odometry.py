@@ -71,7 +71,8 @@ def step(pose, delta_right, delta_left, wheel_base, method="midpoint"):
 
 def advance(pose, dx, dtheta, method="midpoint"):
     """:func:`step` from the cycle's increments δx (m) and δθ (rad) of Eqs. (5)–(6) instead of
-    the wheels' displacements (a computer that also needs the increments computes them once)."""
+    the wheels' displacements (a computer that also needs the increments computes them once).
+    """
     _check_method(method)
     pose = np.asarray(pose, dtype=float)
     dist, offset = _travel(dx, dtheta, method)
@@ -159,7 +160,8 @@ def integrate_body(dx, dy, dtheta):
 
 def body_displacement(dx, dy, dtheta):
     """The last pose (..., 3) of :func:`integrate_body`, without the path on the way
-    (and in the increments' precision: float32 stays float32, for a search)."""
+    (and in the increments' precision: float32 stays float32, for a search).
+    """
     move_x, move_y, heading = _body_moves(dx, dy, dtheta)
     return np.stack([move_x.sum(axis=-1), move_y.sum(axis=-1), heading[..., -1]], axis=-1)
 

@@ -1,2 +1,3 @@
 """The physics: a top-down pymunk world, its bodies read and written in batches, and the
-friction-limited contact solvers of wheels and paws."""
+friction-limited contact solvers of wheels and paws.
+"""

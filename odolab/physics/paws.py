@@ -118,7 +118,8 @@ class PawSolver:
 
     def _paws_and_jacobian(self):
         """The paws (R, 4, 3) at the current angles and d(paw x, y)/d(joint angles) of every leg,
-        (R, 4, 2, 3), by forward differences: the four leg poses in one evaluation."""
+        (R, 4, 2, 3), by forward differences: the four leg poses in one evaluation.
+        """
         poses = forward_kinematics(self._rows, self.q + _NUDGES[:, None, None, :], self._twist)   # (4, R, 4, 3)
         paws = poses[0]
         return paws, np.moveaxis((poses[1:, ..., :2] - paws[..., :2]) / _EPS, 0, -1)
@@ -132,7 +133,8 @@ class PawSolver:
 
     def _solve(self, body, r, u_world, dt):
         """Projected Jacobi over the paws on the floor, each paw seeing its share of the trunk
-        (mass splitting); returns trunk velocities and yield flags."""
+        (mass splitting); returns trunk velocities and yield flags.
+        """
         world = self.world
         n_contact = self.contact.sum(axis=1, keepdims=True)
         load = np.where(self.contact, self._weight[:, None] / n_contact, 0.0)   # N = m·g / paws down

@@ -30,7 +30,8 @@ from odolab.physics.wheels import WheelSolver
 class Numerics:
     """How finely the worlds made now are solved: every ``dt`` × ``step``, every contact
     solver's sweeps per step × ``sweeps``.  The defaults are the kit's; :func:`refined`
-    makes finer worlds, to check that a result does not depend on them."""
+    makes finer worlds, to check that a result does not depend on them.
+    """
 
     step: float = 1.0
     sweeps: int = 1
@@ -73,6 +74,7 @@ class FloorPatch:
     mu: float
 
     def __post_init__(self):
+        """Finite corners with x_min < x_max and y_min < y_max, and μ in (0, 2]."""
         for name in ("x_min", "y_min", "x_max", "y_max"):
             check_finite(name, getattr(self, name))
         check_range("mu", self.mu, 0.0, 2.0, low_open=True)
@@ -150,7 +152,8 @@ class World:
 
     def bumps(self, shape):
         """Standard normal draws of ``shape`` for the floor's bumps, new once every :attr:`bump_period`
-        (one set per shape: each contact solver has its own), so they do not depend on the step."""
+        (one set per shape: each contact solver has its own), so they do not depend on the step.
+        """
         period = int(np.floor(self.time / self.bump_period + 1e-9))
         held = self._bumps.get(shape)
         if held is None or held[0] != period:

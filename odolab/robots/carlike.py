@@ -129,11 +129,13 @@ class CarComputer(Computer):
         self.heading = self.body_states()[:, 0].copy()
 
     def read(self):
+        """Read the rear encoders, update odometry, and keep their speed (m/s) for the throttle."""
         dx, dth = super().read()
         self.measured = dx / CONTROL_PERIOD                     # the encoders' speed (m/s)
         return dx, dth
 
     def command(self, kind, remaining, sign, top, curvature, ahead):
+        """Steer for the segment's curvature (turning in before a bend) and set the throttle on the braking approach."""
         curvature = self._anticipated(curvature, *ahead)
         changed = np.flatnonzero(curvature != self.curvature)
         for i in changed:
@@ -147,14 +149,16 @@ class CarComputer(Computer):
         """The curvature to steer for: the next segment's once this one has less left (m) than the
         car covers in half the servo's travel to it plus its response lag (:data:`RESPONSE`), as a
         driver turns in before a bend, so that the car's turning is centred on the segments'
-        junction and each curve gets its whole turn (also the lap's last, which ends at the stop)."""
+        junction and each curve gets its whole turn (also the lap's last, which ends at the stop).
+        """
         travel = np.abs(np.arctan(self.wheelbase * following) - np.arctan(self.wheelbase * curvature))
         lead = np.abs(self.measured) * (travel / self.belief.rate / 2 + RESPONSE)   # v · (Δδ/(2·rate) + τ)
         return np.where(left <= lead, following, curvature)
 
     def motors(self, speed):
         """Throttle for ``speed`` (m/s; 0 brakes to a stop): feed-forward plus the encoders' speed
-        error, a negative throttle braking; DC motor torque through the open differential."""
+        error, a negative throttle braking; DC motor torque through the open differential.
+        """
         target = (speed + SPEED_GAIN * (speed - self.measured)) / (self.wheel_radius * self.free)
         self.throttle = np.minimum(target, np.maximum(self.throttle, 0.0) + self.ramp)   # the ESC's soft start
         wheels = self.solver.omega[self.wheels]
@@ -163,6 +167,7 @@ class CarComputer(Computer):
         self.solver.torque[self.wheels] = (torque / 2)[:, None]
 
     def sample(self):
+        """What the log keeps this cycle, with the gyro's yaw rate (rad/s) of the last cycle."""
         rec = self.body_states()
         rate = wrap_angle(rec[:, 0] - self.heading) / CONTROL_PERIOD     # mean yaw rate of the last cycle
         self.heading = rec[:, 0].copy()

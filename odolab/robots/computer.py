@@ -99,7 +99,8 @@ class Computer:
 
     def reference_pose(self, offset, rec=None):
         """True poses (K, 3) of the point ``offset`` (K,) m ahead of each chassis's centre of
-        mass (where the robot's logs put it), from the chassis states ``rec`` if given."""
+        mass (where the robot's logs put it), from the chassis states ``rec`` if given.
+        """
         rec = self.body_states() if rec is None else rec
         ang = rec[:, 0]
         return np.array([rec[:, 1] + offset * np.cos(ang), rec[:, 2] + offset * np.sin(ang), ang]).T

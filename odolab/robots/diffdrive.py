@@ -77,6 +77,7 @@ class DiffDriveComputer(Computer):
         self.axle = np.array([r.build.axle_ahead for r in robots])
 
     def command(self, kind, remaining, sign, top, curvature, ahead):
+        """The wheels' rate references of Eqs. (3)–(4) on the braking approach, within the motors' ramp."""
         straight, turn = kind == STRAIGHT, kind == TURN
         decel = np.where(turn, self.decel / (self.base / 2), self.decel)
         creep = np.where(turn, _CREEP[TURN], _CREEP[STRAIGHT])
@@ -91,6 +92,7 @@ class DiffDriveComputer(Computer):
         self.solver.omega_ref[self.wheels] = ref + np.clip(target - ref, -self.ramp[:, None], self.ramp[:, None])
 
     def sample(self):
+        """What the log keeps this cycle, with the true pose of the axle midpoint (the pen)."""
         return {**super().sample(), "pose": self.reference_pose(self.axle)}
 
 

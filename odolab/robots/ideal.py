@@ -146,6 +146,7 @@ class IdealDiffDrive:
 
     @staticmethod
     def constants(robots):
+        """The twins' per-robot constants (arrays), with each one's true wheel base (m)."""
         c = _constants(robots, lambda r: r.build.axle_ahead)
         return {**c, "base": np.array([r.true.wheel_base for r in robots])}
 
@@ -183,6 +184,7 @@ class IdealCar:
 
     @staticmethod
     def constants(robots):
+        """The twins' per-robot constants (arrays), with each car's true tread, wheelbase, mass and spin inertia."""
         c = _constants(robots, lambda r: -r.build.cg_ahead)
         mass = np.array([r.build.mass for r in robots])
         spin = np.array([r.build.spin_inertia for r in robots])
