@@ -12,6 +12,7 @@ import pytest
 
 from odolab import tracks
 from odolab.calibration import registry
+from odolab.calibration.result import Calibration
 from odolab.drive import drive
 from odolab.experiments import recorded
 from odolab.experiments.laps import track_runs
@@ -141,6 +142,20 @@ def test_laps_know_their_track_and_a_fit_told_another_refuses():
     other = track_runs(CarGeometry(), runs=1, radius=0.8, noise="none", model="kinematic")
     with pytest.raises(ValueError, match="different tracks"):
         laps_summary([*runs, *other], CarGeometry())
+
+
+@pytest.mark.parametrize(("family", "name"), [*(("TRACK", n) for n in registry.TRACK),
+                                              *(("RECORDED", n) for n in registry.RECORDED)])
+def test_every_registered_fit_returns_the_one_calibration_under_its_name(family, name):
+    """The recorded-run fits returned a bare LogGeometry, wrapped by the experiment layer."""
+    entry = getattr(registry, family)[name]
+    if family == "TRACK":
+        c = entry.fit(_ideal_laps(name))
+    else:
+        dataset = _ideal_dataset(RECORDED_PATH[name])
+        c = entry.fit(dataset, dataset.runs)
+    assert isinstance(c, Calibration) and c.method == name
+    assert np.isfinite(c.E_b) and c.geometry is not None
 
 
 @pytest.mark.parametrize("family", [registry.TRACK, registry.RECORDED])

@@ -29,7 +29,7 @@ follow exactly when w = 1 (D_n is the *harmonic* mean of D_R and D_L) and
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import optimize
@@ -282,6 +282,13 @@ def fit_exact(laps):
     laps = _laps(laps)
     return exact(laps.counts_total["cw"], laps.counts_total["ccw"], laps.turn["cw"], laps.turn["ccw"],
                  laps.increments_per_rev, laps.nominal)
+
+
+def fit_gyro_exact(laps):
+    """:func:`fit_exact` on laps whose true turns are the onboard gyro's integral, not the
+    Stargazer's (the registry gives it such laps: ``headings="gyro"``); no landmark needed.
+    """
+    return replace(fit_exact(laps), method="gyro_exact")
 
 
 def fit_least_squares(laps):

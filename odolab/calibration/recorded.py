@@ -1,8 +1,9 @@
 """Calibrating recorded robots (OptiOdom logs, or the simulator's exports).
 
-Every method is a function ``fit_<name>(dataset, runs)`` that returns the
-:class:`LogGeometry` it found (the registry, :mod:`odolab.calibration.registry`,
-lists them; :mod:`odolab.experiments.recorded` runs them, on all runs or held out):
+Every method is a function ``fit_<name>(dataset, runs)`` that returns the one
+:class:`~odolab.calibration.result.Calibration`, its geometry the :class:`LogGeometry` it found
+(the registry, :mod:`odolab.calibration.registry`, lists them; :mod:`odolab.experiments.recorded`
+runs them, on all runs or held out):
 
 ``umbmark``        Borenstein & Feng's square formulas (:mod:`~odolab.calibration.umbmark`);
 ``heading_inversion``  the orientation-error idea for a differential drive, solved exactly: a
@@ -27,6 +28,7 @@ from scipy import optimize
 
 from odolab.calibration import twincat
 from odolab.calibration.carlike import solve_headings
+from odolab.calibration.result import Calibration
 from odolab.calibration.umbmark import umbmark
 from odolab.kinematics import odometry
 from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
@@ -103,8 +105,8 @@ def fit_umbmark(dataset, runs):
 
     Returns
     -------
-    LogGeometry
-        The corrected wheel diameters (m) and wheel base (m).
+    Calibration
+        Its geometry a LogGeometry: the corrected wheel diameters (m) and wheel base (m).
     """
     side = square_side(dataset)
     cw, ccw = halves(runs, dataset.path)
@@ -112,7 +114,8 @@ def fit_umbmark(dataset, runs):
     nominal = DiffDriveGeometry(*m.wheel_diameters, m.wheel_base)
     g = umbmark(final_errors(cw, m, nominal_geometry(m)), final_errors(ccw, m, nominal_geometry(m)),
                 side, nominal).geometry
-    return LogGeometry((g.right_wheel_diameter, g.left_wheel_diameter), g.wheel_base)
+    return _calibration("umbmark", dataset, runs, LogGeometry((g.right_wheel_diameter, g.left_wheel_diameter),
+                                                              g.wheel_base))
 
 
 def fit_heading_inversion(dataset, runs):
@@ -130,8 +133,8 @@ def fit_heading_inversion(dataset, runs):
 
     Returns
     -------
-    LogGeometry
-        Wheel diameters (m) and wheel base (m).
+    Calibration
+        Its geometry a LogGeometry: wheel diameters (m) and wheel base (m).
     """
     square_side(dataset)
     cw, ccw = halves(runs, dataset.path)
@@ -139,7 +142,7 @@ def fit_heading_inversion(dataset, runs):
     totals = [np.mean([r.odometry_input[1:].sum(axis=0) for r in rs], axis=0) for rs in (cw, ccw)]
     turns = [np.mean([_true_turn(r) for r in rs]) for rs in (cw, ccw)]
     d_r, d_l, b = solve_headings(*totals, *turns, m.increments_per_rev, np.mean(m.wheel_diameters))
-    return LogGeometry((d_r, d_l), b)
+    return _calibration("heading_inversion", dataset, runs, LogGeometry((d_r, d_l), b))
 
 
 def fit_line_spin(dataset, runs):
@@ -156,8 +159,8 @@ def fit_line_spin(dataset, runs):
 
     Returns
     -------
-    LogGeometry
-        Wheel diameters (m) and wheel base (m).
+    Calibration
+        Its geometry a LogGeometry: wheel diameters (m) and wheel base (m).
     """
     m = dataset.metadata
     nominal = nominal_geometry(m)
@@ -173,7 +176,8 @@ def fit_line_spin(dataset, runs):
     odo_turn = [dead_reckon(r, m, scaled)[-1, 2] - r.pose[0, 2] for r in spins]
     true_turn = [_true_turn(r) for r in spins]
     error = np.mean(twincat.percent_error(odo_turn, true_turn))
-    return LogGeometry(scaled.wheel_diameters, twincat.corrected_wheel_base(nominal.wheel_base, error))
+    return _calibration("line_spin", dataset, runs,
+                        LogGeometry(scaled.wheel_diameters, twincat.corrected_wheel_base(nominal.wheel_base, error)))
 
 
 def fit_least_squares(dataset, runs, every=10):
@@ -192,8 +196,8 @@ def fit_least_squares(dataset, runs, every=10):
 
     Returns
     -------
-    LogGeometry
-        Wheel diameters (m), wheel base (m) and steering offset (rad).
+    Calibration
+        Its geometry a LogGeometry: wheel diameters (m), wheel base (m) and steering offset (rad).
     """
     m = dataset.metadata
     nominal = nominal_geometry(m)
@@ -220,7 +224,19 @@ def fit_least_squares(dataset, runs, every=10):
     # stops ~1e-6 short of the minimum, and where it stops depends on the CPU's rounding.
     fit = optimize.least_squares(residuals, x0, x_scale=0.01, jac="3-point", xtol=1e-12, ftol=1e-12,
                                  gtol=1e-12)
-    return geometry(fit.x)
+    return _calibration("least_squares", dataset, runs, geometry(fit.x))
+
+
+def _calibration(method, dataset, runs, geometry):
+    """The one result of a fit to ``runs``: E_b and E_d against the metadata's nominal geometry
+    (E_d None for a single traction wheel), and the runs' final position RMS (m) before and after.
+    """
+    m = dataset.metadata
+    nominal = nominal_geometry(m)
+    d = geometry.wheel_diameters
+    return Calibration(method, geometry.wheel_base / nominal.wheel_base, d[0] / d[1] if len(d) == 2 else None,
+                       geometry, final_pos_rms_before=final_pos_rms(runs, m, nominal),
+                       final_pos_rms_after=final_pos_rms(runs, m, geometry), details={"nominal": nominal})
 
 
 def halves(runs, path):

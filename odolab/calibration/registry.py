@@ -8,7 +8,9 @@ and the command line offers them, all from these tables; the common tests
   (``fit(laps)`` with a :class:`~odolab.calibration.carlike.Laps` whose heading changes come
   from the method's ``headings``: the Stargazer's readings, or the onboard gyro's integral);
 * :data:`RECORDED`: methods for recorded runs of a real (or exported) robot
-  (``fit(dataset, runs)`` returning a :class:`~odolab.calibration.recorded.LogGeometry`).
+  (``fit(dataset, runs)``, its Calibration's geometry a :class:`~odolab.calibration.recorded.LogGeometry`).
+
+Every fit returns the one :class:`~odolab.calibration.result.Calibration`.
 """
 from __future__ import annotations
 
@@ -41,7 +43,7 @@ TRACK = {
     "paper": Method(carlike.fit_paper, "orientation errors, Eqs. (8)–(9)", "#CC79A7"),
     "exact": Method(carlike.fit_exact, "orientation errors, exact inversion", "#0072B2"),
     "least_squares": Method(carlike.fit_least_squares, "least squares on final poses", "#009E73"),
-    "gyro_exact": Method(carlike.fit_exact, "orientation errors, exact inversion, gyro headings", "#56B4E9",
+    "gyro_exact": Method(carlike.fit_gyro_exact, "orientation errors, exact inversion, gyro headings", "#56B4E9",
                          headings="gyro"),
 }
 """The car paper's family: fit(laps) -> Calibration."""
@@ -53,7 +55,7 @@ RECORDED = {
     "line_spin": Method(recorded.fit_line_spin, "line and spin, Eqs. (15)–(16)", "#56B4E9", diff_only=True),
     "least_squares": Method(recorded.fit_least_squares, "least squares on the whole runs", "#009E73"),
 }
-"""Methods for recorded runs: fit(dataset, runs) -> LogGeometry."""
+"""Methods for recorded runs: fit(dataset, runs) -> Calibration."""
 
 
 def method(family, name):

@@ -10,10 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from odolab.calibration.recorded import dead_reckon, final_errors, final_pos_rms, nominal_geometry
+from odolab.calibration.recorded import dead_reckon, final_errors, nominal_geometry
 from odolab.calibration.registry import RECORDED
 from odolab.calibration.registry import method as registered
-from odolab.calibration.result import Calibration
 from odolab.kinematics.odometry import position_rms
 
 
@@ -32,18 +31,11 @@ def calibrate(dataset, method="least_squares", runs=None):
     Returns
     -------
     Calibration
-        The geometry found (a :class:`~odolab.calibration.recorded.LogGeometry`), E_b and E_d
-        against the metadata's nominal geometry, and the final position RMS (m) over ``runs``
-        before and after.
+        The registered fit's own: the geometry found (a
+        :class:`~odolab.calibration.recorded.LogGeometry`), E_b and E_d against the metadata's
+        nominal geometry, and the final position RMS (m) over ``runs`` before and after.
     """
-    runs = tuple(dataset.runs if runs is None else runs)
-    m = dataset.metadata
-    nominal = nominal_geometry(m)
-    geometry = _fit(dataset, method, runs)
-    d = geometry.wheel_diameters
-    return Calibration(method, geometry.wheel_base / nominal.wheel_base, d[0] / d[1] if len(d) == 2 else None,
-                       geometry, final_pos_rms_before=final_pos_rms(runs, m, nominal),
-                       final_pos_rms_after=final_pos_rms(runs, m, geometry), details={"nominal": nominal})
+    return _fit(dataset, method, tuple(dataset.runs if runs is None else runs))
 
 
 def odometry_paths(run, metadata, geometries):
@@ -68,7 +60,7 @@ def held_out_errors(dataset, method="least_squares"):
         train = tuple(r for j, r in enumerate(runs) if j not in fold)
         test = [runs[j] for j in fold]
         before.append(final_errors(test, m, nominal_geometry(m)))
-        after.append(final_errors(test, m, _fit(dataset, method, train)))
+        after.append(final_errors(test, m, _fit(dataset, method, train).geometry))
     return np.vstack(before), np.vstack(after)
 
 

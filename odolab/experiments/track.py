@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import functools
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -140,8 +140,7 @@ def calibrate_all(runs, nominal, straight=None, radius=None, orientation=None):
     method with ``orientation`` (``"stargazer"`` or ``"gyro"``) where it is given.
     """
     laps = functools.cache(lambda headings: laps_summary(runs, nominal, straight, radius, headings))
-    return {name: replace(entry.fit(laps(orientation or entry.headings)), method=name)
-            for name, entry in TRACK.items()}
+    return {name: entry.fit(laps(orientation or entry.headings)) for name, entry in TRACK.items()}
 
 
 def _odometric_turn(runs, geometry):
