@@ -291,3 +291,28 @@ def test_the_clis_json_is_the_results_own(capsys):
                           (["paper", "twincat"], twincat.paper_corrections())):
         assert main([*words, "--json"]) == 0
         assert json.loads(capsys.readouterr().out) == json.loads(json.dumps(result.to_dict()))
+
+
+@pytest.mark.parametrize("words, option, outside, allowed", [
+    (["track"], "--steering-offset-deg", "12", "[-11.4592, 11.4592] °"),   # Steering's ±0.2 rad
+    (["track"], "--true-eb", "2.5", "(0.5, 2]"),                           # CarGeometry.with_errors'
+    (["line-spin"], "--true-wheel-base-mm", "10", "[50, 3000] mm"),       # DiffDriveGeometry's, in mm
+    (["quadruped"], "--floor-mu", "0", "(0, 2]"),                          # a floor's μ
+])
+def test_the_command_line_takes_the_ranges_the_library_declares_in_its_units(words, option, outside, allowed):
+    """The options' ranges were typed again in the parser (±10° where the servo takes ±11.46°,
+    E_b in [0.8, 1.2] where the car takes (0.5, 2], μ from 0.01): now read from the library.
+    """
+    proc = _run(*words, option, outside)
+    assert proc.returncode == 2 and allowed in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_the_track_commands_defaults_are_the_papers_table_2_and_the_protocols():
+    import inspect
+
+    from odolab.calibration.carlike import PAPER_TABLE2
+    from odolab.experiments.track import track_protocol
+    args = build_parser().parse_args(["track"])
+    defaults = inspect.signature(track_protocol).parameters
+    assert (args.true_eb, args.true_ed) == PAPER_TABLE2["proposed"] == (defaults["E_b"].default,
+                                                                       defaults["E_d"].default)

@@ -365,7 +365,8 @@ class PaperCar:
         return {"E_b": c.E_b, "E_d": c.E_d, "alpha_deg": float(np.degrees(c.alpha)),
                 "beta_deg": float(np.degrees(c.beta)), "radius_m": self.radius,
                 "theta_cw_deg": self.theta_cw_deg, "theta_ccw_deg": self.theta_ccw_deg,
-                "E_b_range_from_rounding": list(self.E_b_range), "published": {"E_b": 1.0351, "E_d": 1.0426},
+                "E_b_range_from_rounding": list(self.E_b_range),
+                "published": dict(zip(("E_b", "E_d"), PAPER_TABLE2["proposed"], strict=True)),
                 "rmse_rows": self.rmse_rows, "notes": list(self.notes)}
 
 

@@ -1,7 +1,8 @@
 """The ``odolab`` command's parser: every subcommand, its options and their ranges.
 
-The ranges are the library's where it declares them (:data:`odolab.tracks.STADIUM`, a settings
-type's ``BOUNDS``); each
+The ranges and the papers' defaults are the library's where it declares them
+(:data:`odolab.tracks.STADIUM`, a settings type's ``BOUNDS``, ``CarGeometry.ERROR_FACTOR``,
+the car paper's Table 2); each
 subcommand runs one function of :mod:`odolab.cli.commands`.
 """
 from __future__ import annotations
@@ -9,10 +10,13 @@ from __future__ import annotations
 import argparse
 import math
 
-from odolab.calibration.carlike import PAPER_RADIUS
+from odolab._validate import Range
+from odolab.calibration.carlike import PAPER_RADIUS, PAPER_TABLE2
 from odolab.calibration.registry import RECORDED, TRACK
 from odolab.cli import commands
-from odolab.experiments.walks import FLOORS, WalkSetup
+from odolab.experiments.walks import FLOOR_MU, FLOORS, WalkSetup
+from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
+from odolab.robots.carlike import Steering
 from odolab.tracks import STADIUM
 
 DESCRIPTION = "The command line: ``odolab …`` or ``python -m odolab …``."
@@ -36,9 +40,19 @@ def _number(low, high, unit):
     return parse
 
 
-def _within(allowed):
-    """An argparse type for a library's :class:`~odolab._validate.Range`: the CLI takes what the library does."""
-    return _number(allowed.low, allowed.high, allowed.unit)
+def _within(allowed, scale=1.0, unit=None):
+    """An argparse type for a library's :class:`~odolab._validate.Range`, the option in ``unit``
+    (the range's own, or ``scale`` of them: mm for m, ° for rad): the CLI takes what the library does.
+    """
+    shown = Range(allowed.low * scale, allowed.high * scale, allowed.unit if unit is None else unit,
+                  allowed.low_open, allowed.high_open)
+
+    def parse(text):
+        try:
+            return shown.check("the value", float(text))
+        except ValueError as why:
+            raise argparse.ArgumentTypeError(f"{text}: {why}".replace(f", got {float(text)!r}", "")) from None
+    return parse
 
 
 def _count(low, high):
@@ -96,8 +110,8 @@ def build_parser():
 
 def _diffdrive(sub):
     """The differential drive's protocols: the TwinCAT paper's line and spin, and UMBmark."""
-    diameter = _number(10.0, 1000.0, "mm")
-    base = _number(50.0, 3000.0, "mm")
+    diameter = _within(DiffDriveGeometry.BOUNDS["right_wheel_diameter"], 1000.0, "mm")
+    base = _within(DiffDriveGeometry.BOUNDS["wheel_base"], 1000.0, "mm")
     ls = _command(sub, "line-spin", "the TwinCAT paper's 1 m line and 1080° spin protocol",
                   "The differential-drive robot drives the 1 m line and spins 1080° each way; Eqs. (14)–(16) "
                   "correct its wheel diameter and wheel base, and the tests are repeated.",
@@ -177,9 +191,10 @@ def _track(sub):
                   "The car's servo calibrated, then laps each way; every method's E_b and E_d, judged on fresh "
                   "laps, with paired tests. The methods: " + _methods_help(TRACK) + ".",
                   "odolab track --true-eb 1.02 --true-ed 0.98 --runs 10 --noise none", run=commands.track)
-    tr.add_argument("--true-eb", type=_number(0.8, 1.2, ""), default=1.0351, metavar="X",
+    paper_eb, paper_ed = PAPER_TABLE2["proposed"]
+    tr.add_argument("--true-eb", type=_within(CarGeometry.ERROR_FACTOR), default=paper_eb, metavar="X",
                     help="true tread / nominal tread (default: the paper's 1.0351)")
-    tr.add_argument("--true-ed", type=_number(0.8, 1.2, ""), default=1.0426, metavar="Y",
+    tr.add_argument("--true-ed", type=_within(CarGeometry.ERROR_FACTOR), default=paper_ed, metavar="Y",
                     help="true D_R / D_L (default: the paper's 1.0426)")
     tr.add_argument("--straight-m", type=_within(STADIUM["straight"]), default=1.5, metavar="L")
     tr.add_argument("--radius-m", type=_within(STADIUM["radius"]), default=0.75, metavar="R",
@@ -187,7 +202,8 @@ def _track(sub):
     tr.add_argument("--runs", type=_count(1, 200), default=30, metavar="N", help="runs per direction")
     tr.add_argument("--speed-mps", type=_within(STADIUM["speed"]), default=1.0, metavar="V")
     tr.add_argument("--noise", choices=("none", "default"), default="default")
-    tr.add_argument("--steering-offset-deg", type=_number(-10.0, 10.0, "°"), default=0.0)
+    tr.add_argument("--steering-offset-deg", type=_within(Steering.BOUNDS["offset"], 180 / math.pi, "°"),
+                    default=0.0)
     tr.add_argument("--orientation", choices=("stargazer", "gyro"), default=None,
                     help="where every method's orientation errors come from (default: each method's own, "
                          "the gyro's for gyro_exact)")
@@ -223,7 +239,7 @@ def _quadruped(sub):
                   "(MBO) and compared with the direct speed maps.",
                   "odolab quadruped --generations 15 --seeds 3", run=commands.quadruped)
     qd.add_argument("--floor", choices=sorted(FLOORS), default="carpet", help="a named floor (default carpet)")
-    qd.add_argument("--floor-mu", type=_number(0.01, 2.0, ""), metavar="M",
+    qd.add_argument("--floor-mu", type=_within(FLOOR_MU), metavar="M",
                     help="friction coefficient of the floor (overrides --floor)")
     qd.add_argument("--generations", type=_count(1, 1000), default=60, metavar="G",
                     help="generations of the evolutionary search (default 60)")

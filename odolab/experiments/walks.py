@@ -105,13 +105,17 @@ MIXED = _MIXED + _MIXED
 """Mixed motions, walked twice each."""
 
 
+FLOOR_MU = Range(0.0, 2.0, low_open=True)
+"""The friction coefficients a floor may have."""
+
+
 def floor_mu(floor):
     """μ of a named floor (see :data:`FLOORS`) or of a number in (0, 2]."""
     if isinstance(floor, str):
         if floor not in FLOORS:
             raise ValueError(f"floor must be one of {sorted(FLOORS)} or a friction coefficient, got {floor!r}")
         return FLOORS[floor]
-    return check_range("floor_mu", floor, 0.0, 2.0, low_open=True)
+    return FLOOR_MU.check("floor_mu", floor)
 
 
 @dataclass(frozen=True)

@@ -88,13 +88,16 @@ class CarGeometry(_EncoderWheels):
         """
         return DiffDriveGeometry(self.right_wheel_diameter, self.left_wheel_diameter, self.tread)
 
+    ERROR_FACTOR = Range(0.5, 2.0, low_open=True)
+    """The range of E_b and E_d that :meth:`with_errors` takes."""
+
     def with_errors(self, E_b=1.0, E_d=1.0):
         """The geometry with tread × E_b and D_R/D_L = E_d, keeping the mean diameter.
 
         ``E_b = b_true / b_nominal`` and ``E_d = D_R / D_L``, the car paper's Eq. (1).
         """
-        check_range("E_b", E_b, 0.5, 2.0, low_open=True)
-        check_range("E_d", E_d, 0.5, 2.0, low_open=True)
+        self.ERROR_FACTOR.check("E_b", E_b)
+        self.ERROR_FACTOR.check("E_d", E_d)
         d = self.mean_wheel_diameter
         return CarGeometry(self.wheelbase, self.tread * E_b, 2 * d * E_d / (E_d + 1), 2 * d / (E_d + 1))
 
