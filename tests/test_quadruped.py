@@ -244,7 +244,7 @@ def test_cli_rejects_bad_quadruped_input(capsys):
     with pytest.raises(SystemExit) as exit_:
         cli.main(["quadruped", "--floor-mu", "-1"])
     assert exit_.value.code == 2
-    assert "outside [0.01, 2]" in capsys.readouterr().err
+    assert "--floor-mu: -1: the value must be in (0, 2]" in capsys.readouterr().err   # the library's μ
     with pytest.raises(SystemExit):
         cli.main(["quadruped", "--floor", "ice"])
     assert "invalid choice" in capsys.readouterr().err
