@@ -4,9 +4,10 @@
 world at once (independent trials in one space, or in one ideal kinematic world
 of :mod:`odolab.robots.ideal`).  Every control cycle the robots' computer reads
 its sensors and says how far each robot went *by its odometry*; a segment ends
-when that odometric amount is done, whatever the wheels really did; then the
-computer commands the next cycle and the log records what it saw (encoder
-counts, odometric pose, gyro) next to the truth.
+when that odometric amount is done, whatever the wheels really did (a pause or a
+walk when its time is up); then the computer commands the next cycle and the log
+records what it saw (encoder counts, odometric pose, gyro; a legged robot's joint
+readings) next to the truth.
 """
 from __future__ import annotations
 
@@ -15,8 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm.auto import tqdm
 
-from odolab.robots.computer import CONTROL_PERIOD
-from odolab.tracks import KINDS, PAUSE, STRAIGHT, TURN
+from odolab.tracks import KINDS, PAUSE, STRAIGHT, TURN, WALK
+
+TIME_TOLERANCE = 1e-9
+"""How close (s) to its end a walk segment counts as done: its end is a sum of durations, the
+cycles' times a sum of periods, and the two may differ in the last digit."""
 
 
 @dataclass(frozen=True)
@@ -40,14 +44,17 @@ class DriveLog:
 class _Programs:
     """The programs of K robots as tables (K, segments), and where each robot is in its own."""
 
-    def __init__(self, programs):
+    def __init__(self, programs, period):
         n = max(len(p) for p in programs)
+        self.period = period
         self.kind = np.full((len(programs), n + 1), PAUSE)
         self.amount, self.speed, self.curvature = (np.zeros((len(programs), n + 1)) for _ in range(3))
+        self.twist = np.zeros((len(programs), n + 1, 3))
         for i, program in enumerate(programs):
             for j, seg in enumerate(program):
                 self.kind[i, j], self.amount[i, j], self.speed[i, j], self.curvature[i, j] = (
                     KINDS[seg.kind], seg.amount, seg.speed, seg.curvature)
+                self.twist[i, j] = seg.twist
         self.length = np.array([len(p) for p in programs])
         self.sign = np.where(self.amount < 0, -1.0, 1.0)
         self.run_out = self._run_out()
@@ -73,17 +80,20 @@ class _Programs:
         """Each robot's current segment's entries, looked up once per segment change."""
         k, seg = self.k, self.seg
         self.now = (self.kind[k, seg], np.abs(self.amount[k, seg]), self.sign[k, seg], self.speed[k, seg],
-                    self.curvature[k, seg], self.run_out[k, seg])
+                    self.curvature[k, seg], self.run_out[k, seg], self.twist[k, seg])
 
     def running(self):
         return bool(np.any(self.seg < self.length))
 
-    def advance(self, distance, turn):
-        """Count this cycle's signed odometric progress; move on where a segment is done."""
+    def advance(self, distance, turn, elapsed):
+        """Count this cycle's signed odometric progress (a pause one period, a walk the ``elapsed``
+        time since the last cycle, s); move on where a segment is done.
+        """
         kind, amount, sign = self.now[:3]
-        self.done += np.where(kind == STRAIGHT, distance, np.where(kind == TURN, turn, CONTROL_PERIOD))
+        timed = np.where(kind == WALK, elapsed, self.period)
+        self.done += np.where(kind == STRAIGHT, distance, np.where(kind == TURN, turn, timed))
         remaining = amount - sign * self.done
-        finished = (remaining <= 0.0) & (self.seg < self.length)
+        finished = (remaining <= np.where(kind == WALK, TIME_TOLERANCE, 0.0)) & (self.seg < self.length)
         if finished.any():
             # what the last cycle went past the end counts toward the next segment where the motion
             # goes on (a track's straights and arcs), so the segments' lengths add up to the program's
@@ -96,15 +106,16 @@ class _Programs:
 
     def current(self):
         """kind, the odometric amount still to go before the robot must stand still (this
-        segment's and the run-out after it), sign, top speed and curvature of every robot, and
-        what lies ahead: the odometric amount left of this segment and the next one's curvature.
+        segment's and the run-out after it), sign, top speed and curvature of every robot,
+        what lies ahead (the odometric amount left of this segment and the next one's curvature)
+        and the walk command (twist, (K, 3)).
         """
-        kind, _, sign, speed, curvature, run_out = self.now
+        kind, _, sign, speed, curvature, run_out, twist = self.now
         following = self.curvature[self.k, np.minimum(self.seg + 1, self.curvature.shape[1] - 1)]
-        return kind, self.remaining + run_out, sign, speed, curvature, (self.remaining, following)
+        return kind, self.remaining + run_out, sign, speed, curvature, (self.remaining, following), twist
 
 
-def drive(robots, programs, *, increments_per_rev, progress=False, **computer_options):
+def drive(robots, programs, *, progress=False, **computer_options):
     """Drive ``robots`` (of one world, all of one class) through ``programs`` (one each).
 
     Parameters
@@ -114,40 +125,40 @@ def drive(robots, programs, *, increments_per_rev, progress=False, **computer_op
         (``type(robot).Computer``).
     programs : sequence of tuple of Segment
         One drive program per robot (see :mod:`odolab.tracks`).
-    increments_per_rev : int
-        Encoder increments per wheel revolution.
     progress : bool
         Show a progress bar over simulated time.
     **computer_options
-        Passed to the computer: ``method`` (the odometry rule), and for a car
-        ``steering_belief`` and ``gyro``.
+        Passed to the computer: a wheeled robot's ``increments_per_rev`` (encoder
+        increments per wheel revolution) and ``method`` (the odometry rule), a car's
+        ``steering_belief`` and ``gyro``, a quadruped's ``sensors``.
 
     Returns
     -------
     list of DriveLog
-        One per robot, in order.
+        One per robot, in order (of the computer's ``LOG`` class, if it names one: a
+        quadruped's :class:`~odolab.robots.quadruped.JointLog`).
     """
     if len(robots) != len(programs) or not robots:
         raise ValueError(f"need one program per robot, got {len(robots)} robots "
                          f"and {len(programs)} programs")
     world = robots[0].world
-    computer = type(robots[0]).Computer(robots, increments_per_rev, **computer_options)
-    table = _Programs(programs)
+    computer = type(robots[0]).Computer(robots, **computer_options)
+    table = _Programs(programs, computer.PERIOD)
     time, samples = [], []
 
     def cycle(t):
         if not table.running():
             return False
-        table.advance(*computer.read())
+        table.advance(*computer.read(), t - time[-1] if time else 0.0)
         computer.command(*table.current())
         time.append(t)
         samples.append(computer.sample())
         return True
 
-    _control_loop(world, _time_limit(programs), progress, cycle)
+    _control_loop(world, computer.PERIOD, _time_limit(programs), progress, cycle)
     arrays = {name: np.array([s[name] for s in samples]) for name in samples[0]}
-    return [DriveLog(np.array(time), **{name: a[:, i] for name, a in arrays.items()})
-            for i in range(len(robots))]
+    log = getattr(computer, "LOG", DriveLog)
+    return [log(np.array(time), **{name: a[:, i] for name, a in arrays.items()}) for i in range(len(robots))]
 
 
 def _time_limit(programs):
@@ -155,13 +166,13 @@ def _time_limit(programs):
     return 2.0 * max(sum(s.duration() for s in p) for p in programs) + 30.0
 
 
-def _control_loop(world, limit, progress, cycle):
-    """Call ``cycle(t)`` every control period and step the world, until it returns False.
+def _control_loop(world, period, limit, progress, cycle):
+    """Call ``cycle(t)`` every control ``period`` (s) and step the world, until it returns False.
 
     ``t`` is the simulated time since the start (s); a progress bar over
     simulated time is shown if ``progress``; past ``limit`` s it raises.
     """
-    substeps = max(1, int(round(CONTROL_PERIOD / world.dt)))
+    substeps = max(1, int(round(period / world.dt)))
     bar = tqdm(total=round(limit / 2), desc="simulating", unit="sim s", disable=not progress, leave=False)
     t0 = world.time
     while cycle(world.time - t0):

@@ -4,7 +4,9 @@ A program is a tuple of :class:`Segment`: drive straight (or along an arc) a
 distance, turn in place an angle, or pause.  Like TwinCAT's ``MC_MoveRelative``,
 each segment is measured by the robot's own odometry (see :mod:`odolab.drive`,
 the loop that runs them): the robot stops when *its encoders* say it has gone
-1 m (or turned 1080°), whatever the wheels really did.
+1 m (or turned 1080°), whatever the wheels really did.  A legged robot's walk is
+timed instead: a ``"walk"`` segment holds a walk command (a body twist) for a
+duration, as the quadruped paper's instructions {C(x, y, θ), T} do.
 
 A new track is a function here that returns segments; the drive loop already
 knows every kind.
@@ -17,9 +19,11 @@ import numpy as np
 
 from odolab._validate import Range, check_range
 
-STRAIGHT, TURN, PAUSE = 0, 1, 2
+STRAIGHT, TURN, PAUSE, WALK = 0, 1, 2, 3
 """The segment kinds, as the drive loop's tables hold them."""
-KINDS = {"straight": STRAIGHT, "turn": TURN, "pause": PAUSE}
+KINDS = {"straight": STRAIGHT, "turn": TURN, "pause": PAUSE, "walk": WALK}
+TIMED = ("pause", "walk")
+"""The kinds whose ``amount`` is a duration (s), not an odometric distance or angle."""
 
 
 @dataclass(frozen=True)
@@ -29,28 +33,37 @@ class Segment:
     ``kind`` is ``"straight"`` (``amount`` in m of path, negative backwards,
     ``speed`` in m/s, and ``curvature`` in 1/m, positive to the left, for an
     arc), ``"turn"`` (in place, ``amount`` in rad, positive counter-clockwise,
-    ``speed`` in rad/s) or ``"pause"`` (``amount`` in s).
+    ``speed`` in rad/s), ``"pause"`` (``amount`` in s) or ``"walk"`` (``amount``
+    in s, ``twist`` the walk command: forward and sideways speed in m/s and turn
+    rate in rad/s, in the robot's frame).
     """
 
     kind: str
     amount: float
     speed: float = 0.0
     curvature: float = 0.0
+    twist: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
-        """A known kind and an amount in range (a pause's in s, ≥ 0)."""
+        """A known kind and an amount in range (a pause's or a walk's in s, ≥ 0); a twist of three numbers."""
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {tuple(KINDS)}, got {self.kind!r}")
         check_range("amount", self.amount, -1e4, 1e4)
-        if self.kind == "pause":
+        if self.kind in TIMED:
             check_range("amount", self.amount, 0.0, 1e4, unit="s")
         else:
             check_range("speed", self.speed, 0.0, 10.0, low_open=True)
         check_range("curvature", self.curvature, -100.0, 100.0, unit="1/m")
+        twist = tuple(float(c) for c in np.ravel(self.twist))
+        if len(twist) != 3:
+            raise ValueError(f"twist must be (vx m/s, vy m/s, omega rad/s), got {self.twist!r}")
+        for name, value in zip(("twist vx", "twist vy", "twist omega"), twist, strict=True):
+            check_range(name, value, -10.0, 10.0, unit="m/s or rad/s")
+        object.__setattr__(self, "twist", twist)
 
     def duration(self):
         """Rough duration at full speed (s), for time limits and progress bars."""
-        return self.amount if self.kind == "pause" else abs(self.amount) / self.speed
+        return self.amount if self.kind in TIMED else abs(self.amount) / self.speed
 
 
 SETTLE = Segment("pause", 1.0)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import odolab.calibration.twincat
-from odolab.calibration import carlike, mbo, recorded, twincat
+from odolab.calibration import carlike, recorded, twincat
 from odolab.course import function_checks as fc
 from odolab.kinematics import legs
 from odolab.kinematics.geometry import DiffDriveGeometry
@@ -146,7 +146,7 @@ def _kit_umbmark(x_cw, x_ccw, side, b):
 
 
 def _kit_stance(f0, h0, f1, h1):
-    dx, dy, rot, _ = mbo.stance_increments((np.array([f0[0], f1[0]]), np.array([f0[1], f1[1]])),
+    dx, dy, rot, _ = legs.stance_increments((np.array([f0[0], f1[0]]), np.array([f0[1], f1[1]])),
                                            (np.array([h0[0], h1[0]]), np.array([h0[1], h1[1]])))
     return dx[0], dy[0], rot[0]
 

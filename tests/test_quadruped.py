@@ -16,6 +16,7 @@ from odolab.kinematics.legs import PAIRS, forward_kinematics, joint_angles, leg_
 from odolab.physics.world import World
 from odolab.robots.gait import Engine, Gait, check_command
 from odolab.robots.quadruped import Quadruped
+from odolab.tracks import PAUSE, WALK
 
 L1, L3 = NOMINAL_LEGS.upper[0], NOMINAL_LEGS.width[0]
 L2F = NOMINAL_LEGS.lower[0]
@@ -253,15 +254,19 @@ def test_cli_rejects_bad_quadruped_input(capsys):
 # -- physics: the contact model, not a script ------------------------------------------
 
 def _walk_one(mu, command, seconds, legs=NOMINAL_LEGS, servo_force=None):
+    """Walk ``command`` for ``seconds`` − 1 s and stand for 1 s, cycle by cycle through the robot's
+    own computer, adding up the paws' slip (m) step by step.
+    """
     from odolab.robots.quadruped import QuadrupedBuild
     world = World(dt=0.004, mu=mu)
     build = QuadrupedBuild() if servo_force is None else QuadrupedBuild(servo_force=servo_force)
     robot = Quadruped(world, legs=legs, build=build)
-    robot.walk(command)
+    computer = Quadruped.Computer([robot])
+    twist = np.array([command], dtype=float)
     angles, slip = [], 0.0
     for k in range(int(seconds / 0.008)):
-        if k == int((seconds - 1.0) / 0.008):
-            robot.walk((0.0, 0.0, 0.0))
+        kind = np.array([WALK if k < int((seconds - 1.0) / 0.008) else PAUSE])
+        computer.command(kind, None, None, None, None, None, twist)
         angles.append(robot.joint_angles)
         world.step(2)
         slip += world.solvers[-1].slip.sum() * 0.008

@@ -29,7 +29,7 @@ from tqdm.auto import tqdm
 
 from odolab._validate import check_positive_int
 from odolab.kinematics.geometry import N_PARAMETERS, NOMINAL_LEGS, PARAMETER_NAMES, LegGeometry
-from odolab.kinematics.legs import paw_coordinates, support_pair_of
+from odolab.kinematics.legs import paw_coordinates, stance_increments, support_paws
 from odolab.kinematics.odometry import body_displacement, integrate_body
 
 WEIGHTS = np.array([1.0, 1.0, 10.0])
@@ -43,11 +43,7 @@ def _support_paws(geometry, angles):
     else:
         rows = np.asarray(geometry)
         x, y, z = paw_coordinates(rows[:, None, :], angles)
-    pair = support_pair_of(x, y, z)
-    first = pair == 0                                 # (FL, HR) carries, else (FR, HL)
-    fore = (np.where(first, x[..., 0], x[..., 1]), np.where(first, y[..., 0], y[..., 1]))
-    hind = (np.where(first, x[..., 3], x[..., 2]), np.where(first, y[..., 3], y[..., 2]))
-    return fore, hind, pair
+    return support_paws(x, y, z)
 
 
 def support_pairs(geometry, angles):
@@ -70,25 +66,6 @@ def increments(geometry, angles):
     same = pair[..., 1:] == pair[..., :-1]
     dx, dy, rot, stretch = stance_increments(fore, hind)
     return dx * same, dy * same, rot * same, stretch * same, same
-
-
-def stance_increments(fore, hind):
-    """§4's rules for the trunk's move between consecutive readings of two support paws.
-
-    ``fore`` and ``hind`` are the support paws' (x, y) arrays (..., N) in the body
-    frame (m).  The trunk moves by the paws' mean move backwards, and turns by the
-    angle from l = P_f(t−1) − P_h(t−1) to c = P_f(t) − P_h(t), taken the other way
-    (planted paws seem to turn against the body).  Returns dx, dy (m), dθ (rad) and the
-    change of the paws' distance (m), each (..., N − 1).
-    """
-    (fx, fy), (hx, hy) = fore, hind
-    dx = ((fx[..., :-1] - fx[..., 1:]) + (hx[..., :-1] - hx[..., 1:])) / 2
-    dy = ((fy[..., :-1] - fy[..., 1:]) + (hy[..., :-1] - hy[..., 1:])) / 2
-    lx, ly = fx[..., :-1] - hx[..., :-1], fy[..., :-1] - hy[..., :-1]     # l = P_f(t-1) - P_h(t-1)
-    cx, cy = fx[..., 1:] - hx[..., 1:], fy[..., 1:] - hy[..., 1:]         # c = P_f(t) - P_h(t)
-    rot = np.arctan2(cx * ly - cy * lx, cx * lx + cy * ly)               # angle from c back to l
-    stretch = np.hypot(cx, cy) - np.hypot(lx, ly)
-    return dx, dy, rot, stretch
 
 
 def rigidity(stretch, same):

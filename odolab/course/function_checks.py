@@ -228,7 +228,7 @@ def stance_step_cases(salt=None):
     for name, f0, h0, f1, h1 in named:
         fx, fy = np.array([f0[0], f1[0]]), np.array([f0[1], f1[1]])
         hx, hy = np.array([h0[0], h1[0]]), np.array([h0[1], h1[1]])
-        dx, dy, rot, _ = mbo.stance_increments((fx, fy), (hx, hy))
+        dx, dy, rot, _ = legs.stance_increments((fx, fy), (hx, hy))
         out.append(Case(name, (f0, h0, f1, h1), (dx[0], dy[0], rot[0])))
     return out
 
@@ -236,7 +236,7 @@ def stance_step_cases(salt=None):
 def check_stance_step(fn, *, salt=None):
     """``fn(fore_before, hind_before, fore_after, hind_after)`` (x, y in m, body frame) → (dx, dy, dθ)."""
     return check_function(fn, stance_step_cases(salt), atol=1e-12,
-                          solutions=(mbo.stance_increments, mbo.increments, mbo.displacement))
+                          solutions=(legs.stance_increments, mbo.increments, mbo.displacement))
 
 
 # -- 05: a least-squares residual on a real log ----------------------------------------

@@ -23,16 +23,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from tqdm.auto import tqdm
 
+from odolab import tracks
 from odolab._validate import Range, bounded, check_range
+from odolab.drive import drive
 from odolab.kinematics.geometry import NOMINAL_LEGS, LegGeometry
 from odolab.kinematics.legs import PAIRS, forward_kinematics, support_pair
 from odolab.kinematics.odometry import relative_poses
-from odolab.physics.bodies import batch_order
-from odolab.physics.paws import PawSolver
 from odolab.physics.world import FloorPatch, World
-from odolab.robots.gait import Engine
+from odolab.robots.ideal import IdealQuadruped, IdealWorld
 from odolab.robots.quadruped import Quadruped
 from odolab.sensors import JOINT_PERIOD, Camera, JointSensors
 
@@ -215,44 +214,33 @@ def _schedule(instructions):
     return np.cumsum([0.0] + [i.duration for i in instructions])
 
 
-def _step_at(times, t):
-    """Index of the instruction running at ``t`` s (len(instructions) once they are done)."""
-    return int(np.searchsorted(times, t + 1e-9, side="right")) - 1
-
-
-def _command(instructions, step):
-    return instructions[step].command if step < len(instructions) else (0.0, 0.0, 0.0)
-
-
 def _samples(duration):
     """Joint-sensor samples of a walk of ``duration`` s and its :data:`SETTLE` time."""
     return int(round((duration + SETTLE) / JOINT_PERIOD)) + 1
+
+
+def program(instructions):
+    """The instructions as a drive program: each a timed ``"walk"`` segment, then standing still
+    until the camera looks, :data:`SETTLE` s later (in whole joint-sensor periods).
+    """
+    duration = _schedule(instructions)[-1]
+    stand = (_samples(duration) - 1) * JOINT_PERIOD - duration
+    return (*(tracks.Segment("walk", i.duration, twist=i.command) for i in instructions), tracks.Segment("walk", stand))
 
 
 def ideal_angles(instructions, setup=WalkSetup()):
     """The joint angles (N, 4, 3) in rad the walking engine commands for ``instructions``,
     sampled as :func:`walk` samples the joint sensors: what an ideal quadruped's joints read.
 
-    The ideal twin of the quadruped: servos that hold the engine's targets exactly and paws
-    that never slip, so its trunk moves as its support paws say.  The engine knows only
-    the nominal legs, so these angles are the same for any true legs; the twin's path with
-    legs L is ``mbo.path(L, angles)`` — the triangle model MBO fits (no knee twist, no
-    gearbox play): a millisecond per new leg geometry, for a live preview.
+    The quadruped's ideal twin (:class:`~odolab.robots.ideal.IdealQuadruped`, the same computer)
+    walks them, with servos that hold the engine's targets exactly and paws that never slip.
+    The engine knows only the nominal legs, so these angles are the same for any true legs; the
+    twin's path with legs L is ``mbo.path(L, angles)`` — the triangle model MBO fits (no knee
+    twist, no gearbox play): a millisecond per new leg geometry, for a live preview.
     """
-    engine = Engine(1)
-    times = _schedule(instructions)
-    substeps = int(round(JOINT_PERIOD / setup.dt))
-    angles = np.empty((_samples(times[-1]), 4, 3))
-    q, current = engine.targets()[0], -1
-    for k in range(len(angles)):
-        step = _step_at(times, k * JOINT_PERIOD)
-        if step != current:
-            current = step
-            engine.set_command(0, _command(instructions, step))
-        angles[k] = q
-        for _ in range(substeps):
-            q = engine.step(setup.dt)[0]
-    return angles
+    world = IdealWorld(setup.dt)
+    (log,) = drive([IdealQuadruped(world)], [program(instructions)], sensors=JointSensors(world.rng, 0.0, 0.0))
+    return log.angles
 
 
 def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
@@ -267,39 +255,17 @@ def walk(sequences, setup=WalkSetup(), seed=0, progress=False):
     world = World(dt=setup.dt, mu=setup.mu, patches=patches, roughness=setup.roughness,
                   seed=int(rng.integers(2**32)))
     wear = rng.uniform(*setup.wear, len(sequences))
-    robots = [Quadruped(world, tuple(c), legs=setup.legs, wear=float(w), knee_twist=setup.knee_twist)
-              for c, w in zip(centres, wear, strict=True)]
+    robots = [Quadruped(world, tuple(c), legs=setup.legs, wear=float(w), knee_twist=setup.knee_twist,
+                        backlash=setup.backlash) for c, w in zip(centres, wear, strict=True)]
     sensors = JointSensors(world.rng, setup.joint_resolution, setup.joint_noise)
-    schedule = [_schedule(instr) for _, instr in sequences]
-    n_samples = _samples(max(s[-1] for s in schedule))
-    substeps = int(round(JOINT_PERIOD / world.dt))
-    record = {k: np.zeros((n_samples, len(robots)) + shape) for k, shape in
-              (("angles", (4, 3)), ("engine", (3,)), ("command", (3,)), ("pose", (3,)))}
-    solver = PawSolver.of(world)
-    order = batch_order(world.space)
-    rows = [order[r.trunk.id] for r in robots]
-    current = [-1] * len(robots)
-    for k in tqdm(range(n_samples), desc="walking", unit="sample", disable=not progress, leave=False):
-        t = k * JOINT_PERIOD
-        for j, (robot, times) in enumerate(zip(robots, schedule, strict=True)):
-            step = _step_at(times, t)
-            if step != current[j]:
-                current[j] = step
-                robot.walk(_command(sequences[j][1], step))
-        motor_side = solver.q + setup.backlash / 2 * np.sign(solver.q_dot)     # the gearbox's play
-        record["angles"][k] = sensors.read(motor_side)
-        record["engine"][k] = solver.engine.speed
-        record["command"][k] = solver.engine.command
-        state = world.bodies.read()[rows]                 # one batch read: angle, x, y, ...
-        record["pose"][k] = state[:, [1, 2, 0]]
-        world.step(substeps)
+    records = drive(robots, [program(instr) for _, instr in sequences], sensors=sensors, progress=progress)
     camera = Camera(world.rng, setup.camera_xy, setup.camera_theta)
     logs = []
-    for j, (name, instr) in enumerate(sequences):
-        end = _samples(schedule[j][-1])
-        pose = relative_poses(record["pose"][:end, j])
-        logs.append(WalkLog(name, instr, record["angles"][:end, j], record["engine"][:end, j],
-                            record["command"][:end, j], pose, camera.read(pose[-1]), float(wear[j])))
+    for (name, instr), record, w in zip(sequences, records, wear, strict=True):
+        end = _samples(_schedule(instr)[-1])
+        pose = relative_poses(record.pose[:end])
+        logs.append(WalkLog(name, instr, record.angles[:end], record.engine_speed[:end], record.command[:end],
+                            pose, camera.read(pose[-1]), float(w)))
     return logs
 
 

@@ -177,3 +177,33 @@ def support_pair_of(x, y, z):
     nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx      # normal of the plane
     height = (x[..., 0] - ax) * nx + (y[..., 0] - ay) * ny + (z[..., 0] - az) * nz
     return np.where(height * np.sign(nz) < 0.0, 0, 1)   # below the plane (normal turned up)
+
+
+def support_paws(x, y, z):
+    """The support pair's paws from paw coordinate arrays x, y, z (..., 4): the fore and the hind
+    support paw's (x, y) (..., each), and the pair (..., 0 for (FL, HR), 1 for (FR, HL)).
+    """
+    pair = support_pair_of(x, y, z)
+    first = pair == 0                                 # (FL, HR) carries, else (FR, HL)
+    fore = (np.where(first, x[..., 0], x[..., 1]), np.where(first, y[..., 0], y[..., 1]))
+    hind = (np.where(first, x[..., 3], x[..., 2]), np.where(first, y[..., 3], y[..., 2]))
+    return fore, hind, pair
+
+
+def stance_increments(fore, hind):
+    """§4's rules for the trunk's move between consecutive readings of two support paws.
+
+    ``fore`` and ``hind`` are the support paws' (x, y) arrays (..., N) in the body
+    frame (m).  The trunk moves by the paws' mean move backwards, and turns by the
+    angle from l = P_f(t−1) − P_h(t−1) to c = P_f(t) − P_h(t), taken the other way
+    (planted paws seem to turn against the body).  Returns dx, dy (m), dθ (rad) and the
+    change of the paws' distance (m), each (..., N − 1).
+    """
+    (fx, fy), (hx, hy) = fore, hind
+    dx = ((fx[..., :-1] - fx[..., 1:]) + (hx[..., :-1] - hx[..., 1:])) / 2
+    dy = ((fy[..., :-1] - fy[..., 1:]) + (hy[..., :-1] - hy[..., 1:])) / 2
+    lx, ly = fx[..., :-1] - hx[..., :-1], fy[..., :-1] - hy[..., :-1]     # l = P_f(t-1) - P_h(t-1)
+    cx, cy = fx[..., 1:] - hx[..., 1:], fy[..., 1:] - hy[..., 1:]         # c = P_f(t) - P_h(t)
+    rot = np.arctan2(cx * ly - cy * lx, cx * lx + cy * ly)               # angle from c back to l
+    stretch = np.hypot(cx, cy) - np.hypot(lx, ly)
+    return dx, dy, rot, stretch

@@ -2,7 +2,8 @@
 
 Each step, for every quadruped (see :mod:`odolab.robots.quadruped`):
 
-1. the robots' walking engine (:attr:`PawSolver.engine`, set by the robots) gives joint targets;
+1. the joints' targets are the next set point of the frame the robots' computer sent
+   (:meth:`PawSolver.follow`; held once the frame is used up);
 2. each joint's servo moves toward its target at a rate ``gain·error``, capped at
    the servo's top speed (both scaled by the servo's ``wear``);
 3. the paws that touch the floor (the lower diagonal pair, plus any paw level
@@ -33,19 +34,55 @@ _NUDGES = np.vstack([np.zeros(3), np.eye(3) * _EPS])
 """The joints as they are, then each moved by :data:`_EPS` rad (:meth:`PawSolver._paws_and_jacobian`)."""
 
 
-class PawSolver:
-    """Joint servos and paw/floor contacts of every quadruped in one world."""
+class Joints:
+    """The joints of every quadruped of a world, as their computer sees them.
 
-    def __init__(self, world):
-        self.world = world
+    :attr:`q` and :attr:`q_dot` (R, 4, 3) are the joints' angles (rad) and rates (rad/s);
+    :meth:`follow` takes the computer's frame of set points, one per coming step, and
+    :meth:`next_targets` hands out the next one (the last is held once the frame is used up).
+    The physical :class:`PawSolver` and the ideal twins' joints
+    (:mod:`odolab.robots.ideal`) are both.
+    """
+
+    def __init__(self):
         self.robots = []
         self.q = np.zeros((0, 4, 3))
         self.q_dot = np.zeros((0, 4, 3))
+        self.targets = np.zeros((0, 4, 3))
+        """The joints' current targets (R, 4, 3) in rad: what each servo moves toward."""
+        self._frame = []
+
+    def add(self, robot, stance):
+        """Register ``robot`` standing with joint angles ``stance`` (4, 3) in rad, its targets; return its index."""
+        self.robots.append(robot)
+        q0 = np.asarray(stance, dtype=float).reshape(1, 4, 3)
+        self.q = np.concatenate([self.q, q0])
+        self.targets = np.concatenate([self.targets, q0])
+        self.q_dot = np.concatenate([self.q_dot, np.zeros((1, 4, 3))])
+        return len(self.robots) - 1
+
+    def follow(self, frame):
+        """Take a frame of joint set points (n, R, 4, 3) in rad: one for each of the next n steps."""
+        frame = np.asarray(frame, dtype=float)
+        if frame.ndim != 4 or frame.shape[1:] != self.targets.shape:
+            raise ValueError(f"frame must be (steps, {len(self.robots)}, 4, 3) joint targets, got shape {frame.shape}")
+        self._frame = list(frame)
+
+    def next_targets(self):
+        """The joint targets (R, 4, 3) of the coming step: the frame's next set point, or the last one held."""
+        if self._frame:
+            self.targets = self._frame.pop(0)
+        return self.targets
+
+
+class PawSolver(Joints):
+    """Joint servos and paw/floor contacts of every quadruped in one world."""
+
+    def __init__(self, world):
+        super().__init__()
+        self.world = world
         self.contact = np.zeros((0, 4), dtype=bool)
         self.slip = np.zeros((0, 4))
-        self.engine = None
-        """The walking engine of the world's quadrupeds (set by the first robot): an object with
-        ``add()``, ``targets()`` and ``step(dt)``, the last two giving joint targets (R, 4, 3) (rad)."""
         self._warm = np.zeros((0, 4, 2))
         self._dirty = False
 
@@ -59,18 +96,22 @@ class PawSolver:
         world.solvers.append(solver)
         return solver
 
-    def add(self, robot):
-        """Register ``robot`` standing on its neutral stance; return its index."""
-        self.robots.append(robot)
-        self.engine.add()
-        q0 = self.engine.targets()[-1:]
-        self.q = np.concatenate([self.q, q0])
-        self.q_dot = np.concatenate([self.q_dot, np.zeros((1, 4, 3))])
+    def add(self, robot, stance):
+        """Register ``robot`` standing with joint angles ``stance`` (4, 3) in rad, its targets; return its index."""
+        index = super().add(robot, stance)
         self.contact = np.concatenate([self.contact, np.ones((1, 4), dtype=bool)])
         self.slip = np.concatenate([self.slip, np.zeros((1, 4))])
         self._warm = np.concatenate([self._warm, np.zeros((1, 4, 2))])
         self._dirty = True
-        return len(self.robots) - 1
+        return index
+
+    def body_index(self, body):
+        """Row of ``body`` in :meth:`body_states`."""
+        return batch_order(self.world.space)[body.id]
+
+    def body_states(self, rows):
+        """States (len(rows), 6) of the bodies ``rows``: angle, x, y, vx, vy, ω."""
+        return self.world.bodies.read()[rows]
 
     def _build(self):
         """Map trunks to batch records and freeze the per-robot constants."""
@@ -96,8 +137,9 @@ class PawSolver:
             return
         if self._dirty:
             self._build()
+        targets = self.next_targets()
         rec = self.world.bodies.read().copy()
-        q_dot = np.clip(self._gain * (self.engine.step(dt) - self.q), -self._rate, self._rate)
+        q_dot = np.clip(self._gain * (targets - self.q), -self._rate, self._rate)
         paws, jac = self._paws_and_jacobian()
         u_cmd = np.einsum("rlij,rlj->rli", jac, q_dot)                  # body frame, m/s
         self.contact = self._contacts(paws)

@@ -134,7 +134,7 @@ class CarComputer(Computer):
         self.measured = dx / CONTROL_PERIOD                     # the encoders' speed (m/s)
         return dx, dth
 
-    def command(self, kind, remaining, sign, top, curvature, ahead):
+    def command(self, kind, remaining, sign, top, curvature, ahead, twist):
         """Steer for the segment's curvature (turning in before a bend) and set the throttle on the braking approach."""
         curvature = self._anticipated(curvature, *ahead)
         changed = np.flatnonzero(curvature != self.curvature)

@@ -48,6 +48,9 @@ class Computer:
         The odometry update rule (see :mod:`odolab.kinematics.odometry`).
     """
 
+    PERIOD = CONTROL_PERIOD
+    """The computer's cycle (s): the drive loop calls it once per period."""
+
     def __init__(self, robots, increments_per_rev, method="midpoint"):
         self.robots = robots
         world = robots[0].world
@@ -77,7 +80,7 @@ class Computer:
         self.pose = odometry.advance(self.pose, dx, dth, self.method)
         return dx, dth
 
-    def command(self, kind, remaining, sign, top, curvature, ahead):
+    def command(self, kind, remaining, sign, top, curvature, ahead, twist):
         """Set the actuators for the current segments (arrays (K,)).
 
         ``kind`` is :data:`~odolab.tracks.STRAIGHT`, ``TURN`` or ``PAUSE``;
@@ -85,7 +88,8 @@ class Computer:
         (m or rad, ≥ 0 until done), ``sign`` its direction (±1), ``top`` its speed
         (m/s or rad/s) and ``curvature`` (1/m, positive to the left); ``ahead`` is
         (this segment's odometric amount left, the next segment's curvature), for a
-        computer that steers into the next segment before it begins.
+        computer that steers into the next segment before it begins; ``twist`` (K, 3) is a
+        ``"walk"`` segment's walk command (a wheeled robot has none).
         """
         raise NotImplementedError
 

@@ -76,7 +76,7 @@ class DiffDriveComputer(Computer):
         self.decel = 0.5 * acceleration * self.radius.min(1)                    # m/s², with a margin
         self.axle = np.array([r.build.axle_ahead for r in robots])
 
-    def command(self, kind, remaining, sign, top, curvature, ahead):
+    def command(self, kind, remaining, sign, top, curvature, ahead, twist):
         """The wheels' rate references of Eqs. (3)–(4) on the braking approach, within the motors' ramp."""
         straight, turn = kind == STRAIGHT, kind == TURN
         decel = np.where(turn, self.decel / (self.base / 2), self.decel)

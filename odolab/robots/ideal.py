@@ -1,4 +1,4 @@
-"""The ideal kinematic twins of the wheeled robots: the same computers, no physics.
+"""The ideal kinematic twins of the robots: the same computers, no physics.
 
 What one would write instead of the physics: no bodies, no contacts, no slip.
 The twins are driven by the *same* onboard computers as the physical robots
@@ -13,7 +13,11 @@ physics alone:
   mass (and the wheels' spin inertia) along its heading, and it turns on the
   bicycle model of its true wheelbase with the true servo's steering angle, which
   slews at the servo's rate; the path's curvature follows it with the physical car's
-  response lag (:data:`~odolab.robots.carlike.RESPONSE`, a first-order lag).
+  response lag (:data:`~odolab.robots.carlike.RESPONSE`, a first-order lag);
+* a quadruped's joints reach the engine's set points at once, and its paws never slip:
+  the trunk moves as its support paws say (§4's rules of He & Chen,
+  :func:`~odolab.kinematics.legs.stance_increments`, with its true legs), the triangle
+  model MBO fits, step by step.
 
 :class:`IdealWorld` offers the computers what a :class:`~odolab.physics.world.World`
 does (``wheels`` arrays, body states, a seeded ``rng``, ``step``), so
@@ -26,10 +30,14 @@ import numpy as np
 
 from odolab._validate import check_range, check_seed
 from odolab.kinematics import odometry
-from odolab.kinematics.geometry import CarGeometry, DiffDriveGeometry
+from odolab.kinematics.geometry import NOMINAL_LEGS, CarGeometry, DiffDriveGeometry
+from odolab.kinematics.legs import paw_coordinates, stance_increments, support_paws
+from odolab.physics.paws import Joints
 from odolab.robots.carlike import RESPONSE, CarBuild, CarComputer, Steering
 from odolab.robots.computer import CONTROL_PERIOD
 from odolab.robots.diffdrive import DiffDriveBuild, DiffDriveComputer
+from odolab.robots.gait import Engine
+from odolab.robots.quadruped import QuadrupedComputer
 
 
 class _IdealWheels:
@@ -63,6 +71,27 @@ class _IdealWheels:
         return body
 
 
+class _IdealJoints(Joints):
+    """The joint arrays a quadruped's computer reads and writes (as in the paw solver), and the
+    twins' trunk states (angle, x, y, vx, vy, ω).
+    """
+
+    def __init__(self):
+        super().__init__()
+        self.states = np.zeros((0, 6))
+
+    def add(self, robot, stance):
+        """Room for one more twin, standing with joint angles ``stance``; return its index."""
+        self.states = np.vstack([self.states, np.zeros((1, 6))])
+        return super().add(robot, stance)
+
+    def body_states(self, rows):
+        return self.states[rows]
+
+    def body_index(self, body):
+        return body
+
+
 class IdealWorld:
     """A world without physics for the ideal twins: the same interface the computers use.
 
@@ -80,6 +109,7 @@ class IdealWorld:
         self.rng = np.random.default_rng(check_seed(seed))
         self.time = 0.0
         self.wheels = _IdealWheels()
+        self.joints = _IdealJoints()
         self.robots = []
         self._groups = None
 
@@ -90,13 +120,12 @@ class IdealWorld:
 
     def step(self, n=1):
         """Advance every twin by ``n`` steps of :attr:`dt` seconds."""
-        if self._groups is None:          # each kind's constants, gathered once
-            kinds = (IdealDiffDrive, IdealCar)
-            self._groups = [(kind, kind.constants([r for r in self.robots if isinstance(r, kind)]))
-                            for kind in kinds if any(isinstance(r, kind) for r in self.robots)]
+        if self._groups is None:          # each kind of twin's constants, gathered once, in the order added
+            kinds = dict.fromkeys(type(r) for r in self.robots)
+            self._groups = [(kind, kind.constants([r for r in self.robots if type(r) is kind])) for kind in kinds]
         for _ in range(n):
             for kind, constants in self._groups:
-                kind.step_all(self.wheels, constants, self.dt)
+                kind.step_all(self, constants, self.dt)
             self.time += self.dt
 
 
@@ -151,9 +180,9 @@ class IdealDiffDrive:
         return {**c, "base": np.array([r.true.wheel_base for r in robots])}
 
     @staticmethod
-    def step_all(wheels, c, dt):
+    def step_all(world, c, dt):
         """Advance the twins by ``dt`` s: wheel rates = the motors' references (exact motors)."""
-        w = c["wheels"]
+        wheels, w = world.wheels, c["wheels"]
         wheels.omega[w] = wheels.omega_ref[w]
         travel = wheels.omega[w] * c["radius"] * dt                          # rim travel (m)
         wheels.phi[w] += wheels.omega[w] * dt
@@ -194,9 +223,9 @@ class IdealCar:
                 "mass": mass + spin * (1 / c["radius"] ** 2).sum(axis=1)}   # m + Σ I_w/r²
 
     @staticmethod
-    def step_all(wheels, c, dt):
+    def step_all(world, c, dt):
         """Advance the twins by ``dt`` s along the headings of their rear axles."""
-        w, rows, radius = c["wheels"], c["rows"], c["radius"]
+        wheels, w, rows, radius = world.wheels, c["wheels"], c["rows"], c["radius"]
         speed = wheels.speed[rows] + (wheels.torque[w] / radius).sum(axis=1) / c["mass"] * dt  # m dv = Σ τ/r dt
         slew = c["rate"] * dt
         wheels.servo[rows] += np.clip(wheels.steer[rows] - wheels.servo[rows], -slew, slew)
@@ -206,3 +235,42 @@ class IdealCar:
         wheels.omega[w] = np.column_stack([ds + dth * c["tread"] / 2, ds - dth * c["tread"] / 2]) / radius / dt
         wheels.phi[w] += wheels.omega[w] * dt
         _move(wheels, rows, c["offset"], ds, dth, dt)
+
+
+class IdealQuadruped:
+    """The quadruped's ideal twin: exact servos and planted paws, driven by the quadruped's computer.
+
+    Parameters are those of :class:`~odolab.robots.quadruped.Quadruped` (its true ``legs``,
+    ``position``, ``heading``); it has no servo wear, knee twist or gearbox play.
+    """
+
+    Computer = QuadrupedComputer
+    backlash = 0.0
+    """No gearbox play: the joint sensors read the joints themselves."""
+
+    def __init__(self, world, position=(0.0, 0.0), heading=0.0, legs=NOMINAL_LEGS):
+        self.world, self.legs = world, legs
+        self.joints = world.joints
+        self.index = self.trunk = self.joints.add(self, Engine(1).targets()[0])
+        self.joints.states[self.index, :3] = (heading, *position)
+        world.add(self)
+
+    @staticmethod
+    def constants(robots):
+        """The twins' rows in the joint arrays and their true legs' parameter rows (R, 1, 15)."""
+        return {"index": np.array([r.index for r in robots]),
+                "legs": np.array([r.legs.to_vector() for r in robots])[:, None, :]}
+
+    @staticmethod
+    def step_all(world, c, dt):
+        """Advance the twins by ``dt`` s: the joints take their set points, the trunk its support paws' move."""
+        joints, i = world.joints, c["index"]
+        before, after = joints.q[i], joints.next_targets()[i]
+        joints.q_dot[i], joints.q[i] = (after - before) / dt, after
+        fore, hind, pair = support_paws(*paw_coordinates(c["legs"], np.stack([before, after], axis=1)))
+        planted = pair[:, 1] == pair[:, 0]                                 # no move while the pair changes
+        dx, dy, rot = (np.where(planted, a[:, 0], 0.0) for a in stance_increments(fore, hind)[:3])
+        s = joints.states[i]
+        mean = s[:, 0] + rot / 2                                           # along the step's mean heading
+        move = np.column_stack([np.cos(mean) * dx - np.sin(mean) * dy, np.sin(mean) * dx + np.cos(mean) * dy])
+        joints.states[i] = np.column_stack([s[:, 0] + rot, s[:, 1:3] + move, move / dt, rot / dt])

@@ -3,15 +3,17 @@
 Seen from above the trunk is one pymunk body.  Each leg is a chain of three
 joints (rotator, abductor, knee, see :mod:`odolab.kinematics.legs`) whose angles
 are the robot's state; the leg's mass is neglected next to the trunk's.  The
-walking engine (:mod:`odolab.robots.gait`) moves the joints' servos, and the paws
+robot's onboard computer, :class:`QuadrupedComputer`, runs the walking engine
+(:mod:`odolab.robots.gait`) and sends the joints' servos their targets; the paws
 push the trunk through friction-limited contacts
 (:class:`~odolab.physics.paws.PawSolver`): a paw slips beyond μ·N, a leg yields
 beyond what its servos can push, and the joint sensors see it.  Neither slip nor
-servo lag is scripted.
+servo lag is scripted.  :func:`odolab.drive.drive` walks it, as it drives the
+wheeled robots: a walk instruction is a ``"walk"`` segment (:mod:`odolab.tracks`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pymunk
@@ -22,6 +24,8 @@ from odolab.kinematics.legs import forward_kinematics
 from odolab.physics.contacts import ROBOT_GROUP
 from odolab.physics.paws import PawSolver
 from odolab.robots.gait import Engine
+from odolab.sensors import JOINT_PERIOD, JointSensors
+from odolab.tracks import WALK
 
 
 @dataclass(frozen=True)
@@ -44,6 +48,83 @@ class QuadrupedBuild:
     """A paw within this height (m) of the support pair's paws touches the floor too."""
 
 
+@dataclass(frozen=True)
+class JointLog:
+    """What one quadruped did during a program, sampled every :data:`~odolab.sensors.JOINT_PERIOD` s.
+
+    ``time`` (n,) in s; ``angles`` (n, 4, 3) the joint sensors' readings (rad); ``engine_speed``
+    and ``command`` (n, 3) the engine's internal twist and the walk command (m/s, m/s, rad/s);
+    ``pose`` (n, 3) the trunk's true pose (x m, y m, θ rad) in the world.
+    """
+
+    time: np.ndarray
+    angles: np.ndarray = field(repr=False)
+    engine_speed: np.ndarray = field(repr=False)
+    command: np.ndarray = field(repr=False)
+    pose: np.ndarray = field(repr=False)
+
+
+class QuadrupedComputer:
+    """The onboard computers of every quadruped of a world: walking engine, joint sensors, servos.
+
+    Each cycle (:data:`PERIOD`, the AIBO's 8 ms frame) a robot on a ``"walk"`` segment is
+    given its walk command (any other segment stands it still); the engine, which knows only
+    the nominal legs, runs over the cycle, and the servos get the frame's joint set points,
+    one per physics step (:meth:`~odolab.physics.paws.Joints.follow`).  The log keeps the
+    joint sensors' readings, the engine's twist and the command at the start of each cycle,
+    and the trunk's true pose.
+
+    Parameters
+    ----------
+    robots : sequence of Quadruped
+        Every quadruped of one world, in the order they were added.
+    sensors : JointSensors, optional
+        The joint sensors (default: the kit's, drawing from the world's generator).
+    """
+
+    PERIOD = JOINT_PERIOD
+    """The computer's cycle (s): the joint sensors' sampling period."""
+    LOG = JointLog
+    """What :func:`odolab.drive.drive` returns for a quadruped."""
+
+    def __init__(self, robots, sensors=None):
+        world = robots[0].world
+        self.world, self.joints = world, robots[0].joints
+        if [r.index for r in robots] != list(range(len(self.joints.robots))):
+            raise ValueError("a quadruped's computer drives every quadruped of its world, in the order added")
+        self.sensors = JointSensors(world.rng) if sensors is None else sensors
+        self.engine = Engine(len(robots))
+        self.play = np.array([r.backlash for r in robots])[:, None, None] / 2           # rad
+        self.steps = max(1, int(round(self.PERIOD / world.dt)))
+        self.rows = [self.joints.body_index(r.trunk) for r in robots]
+        self._twist = np.full((len(robots), 3), np.nan)
+        self._engine = None
+
+    def read(self):
+        """No odometric progress: a quadruped's segments are timed (arrays (K,) of zeros)."""
+        zero = np.zeros(len(self.rows))
+        return zero, zero
+
+    def command(self, kind, remaining, sign, top, curvature, ahead, twist):
+        """Give each engine its walk command where it changed; run the engines over the cycle and
+        send the servos the frame of joint targets.
+        """
+        twist = np.where((kind == WALK)[:, None], twist, 0.0)
+        for i in np.flatnonzero(np.any(twist != self._twist, axis=1)):
+            self.engine.set_command(i, twist[i])
+        self._twist = twist
+        self._engine = {"engine_speed": self.engine.speed.copy(), "command": self.engine.command.copy()}
+        self.joints.follow([self.engine.step(self.world.dt) for _ in range(self.steps)])
+
+    def sample(self):
+        """The joint sensors' readings (on each gearbox's motor side), the engine, and the true trunk pose."""
+        joints = self.joints
+        motor_side = joints.q + self.play * np.sign(joints.q_dot)           # the gearbox's play
+        angles = self.sensors.read(motor_side)
+        state = joints.body_states(self.rows)                            # angle, x, y, ...
+        return {"angles": angles, **self._engine, "pose": state[:, [1, 2, 0]]}
+
+
 class Quadruped:
     """A quadruped in a :class:`~odolab.physics.world.World`.
 
@@ -61,15 +142,22 @@ class Quadruped:
     knee_twist : float
         Twist τ of every knee's axis about its upper leg (rad, |τ| ≤ 0.3), a term the
         triangle model lacks (see :mod:`odolab.kinematics.legs`); 0 by default.
+    backlash : float
+        Play of each joint's gearbox (rad, in [0, 0.1]): the joint sensor sits on the motor
+        side, so it reads the leg's angle off by half the play, in the direction the joint moves.
     build : QuadrupedBuild
     """
 
+    Computer = QuadrupedComputer
+    """The robot's onboard computer (one per world: it walks every quadruped of it)."""
+
     def __init__(self, world, position=(0.0, 0.0), heading=0.0, legs=NOMINAL_LEGS, wear=1.0,
-                 knee_twist=0.0, build=QuadrupedBuild()):
+                 knee_twist=0.0, backlash=0.0, build=QuadrupedBuild()):
         if not isinstance(legs, LegGeometry):
             raise ValueError(f"legs must be a LegGeometry, got {legs!r}")
         self.wear = check_range("wear", wear, 0.5, 1.0, low_open=True)
         self.knee_twist = check_range("knee_twist", knee_twist, -0.3, 0.3, unit="rad")
+        self.backlash = check_range("backlash", backlash, 0.0, 0.1, unit="rad")
         self.world, self.legs, self.build = world, legs, build
         self.trunk = pymunk.Body(build.mass, pymunk.moment_for_box(build.mass, (build.length, build.width)))
         self.trunk.position = tuple(position)
@@ -77,24 +165,14 @@ class Quadruped:
         box = pymunk.Poly.create_box(self.trunk, (build.length, build.width))
         box.filter = pymunk.ShapeFilter(group=ROBOT_GROUP)
         world.space.add(self.trunk, box)
-        self._legs = PawSolver.of(world)
-        if self._legs.engine is None:
-            self._legs.engine = Engine(0)
-        self.index = self._legs.add(self)
-
-    def walk(self, command):
-        """Give the walking engine a command (vx m/s, vy m/s, ω rad/s), taken at the next half-cycle."""
-        self._legs.engine.set_command(self.index, command)
+        self.joints = PawSolver.of(world)
+        """The world's paw solver: this robot's joints are its row :attr:`index`."""
+        self.index = self.joints.add(self, Engine(1).targets()[0])    # standing on the engine's neutral stance
 
     @property
     def joint_angles(self):
-        """Joint angles (4, 3) in rad as the joint sensors would read them without noise."""
-        return self._legs.q[self.index].copy()
-
-    @property
-    def engine_speed(self):
-        """The walking engine's internal twist (vx, vy, ω) of the current half-cycle."""
-        return self._legs.engine.speed[self.index].copy()
+        """True joint angles (4, 3) in rad (the leg side of each gearbox)."""
+        return self.joints.q[self.index].copy()
 
     def pose(self):
         """True pose (x m, y m, θ rad) of the trunk."""
@@ -103,8 +181,8 @@ class Quadruped:
 
     def paws(self):
         """True paw positions (4, 3) in the body frame (m)."""
-        return forward_kinematics(self.legs.to_vector(), self._legs.q[self.index], self.knee_twist)
+        return forward_kinematics(self.legs.to_vector(), self.joints.q[self.index], self.knee_twist)
 
     def contacts(self):
         """Which paws (FL, FR, HL, HR) were on the floor in the last step."""
-        return self._legs.contact[self.index].copy()
+        return self.joints.contact[self.index].copy()
