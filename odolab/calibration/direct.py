@@ -18,7 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import Polynomial
 
+from odolab.calibration.result import NAN, Calibration
 from odolab.kinematics.odometry import integrate_body
+from odolab.sensors import JOINT_PERIOD
 
 DEGREES = (2, 1, 2)
 """Polynomial degree of the map of forward speed, sideways speed and turn rate."""
@@ -66,3 +68,23 @@ def path(direct_map, speeds, dt):
     """Odometry poses (N + 1, 3) from sampled speed signals (N, 3) held for ``dt`` s each."""
     twist = direct_map.speed(speeds) * dt
     return integrate_body(twist[:, 0], twist[:, 1], twist[:, 2])
+
+
+def _fit_walks(name, training, signal):
+    """The map of ``signal`` (a walk log's sampled ``command`` or ``engine_speed``) fitted to the
+    training walks' camera readings, as the one Calibration (E_b and E_d: no wheels to have them).
+    """
+    if not training or not all(hasattr(log, signal) and hasattr(log, "measured") for log in training):
+        raise ValueError(f"training must be walk logs with {signal!r} and 'measured', got {training!r}")
+    return Calibration(name, NAN, None, fit([getattr(log, signal) for log in training], JOINT_PERIOD,
+                                            [log.measured for log in training]), details={"signal": signal})
+
+
+def fit_command(training):
+    """GT04's map (the paper's baseline) fitted to training walks: commanded → actual speed."""
+    return _fit_walks("direct", training, "command")
+
+
+def fit_engine_speed(training):
+    """The stronger variant: the engine's internal (ramped) speed → actual speed."""
+    return _fit_walks("direct_engine", training, "engine_speed")

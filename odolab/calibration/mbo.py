@@ -28,6 +28,7 @@ from scipy.optimize import differential_evolution
 from tqdm.auto import tqdm
 
 from odolab._validate import check_positive_int
+from odolab.calibration.result import NAN, Calibration
 from odolab.kinematics.geometry import N_PARAMETERS, NOMINAL_LEGS, PARAMETER_NAMES, LegGeometry
 from odolab.kinematics.legs import paw_coordinates, stance_increments, support_paws
 from odolab.kinematics.odometry import body_displacement, integrate_body
@@ -180,6 +181,24 @@ def calibrate(walks, measured, *, seed=0, maxiter=60, popsize=8, nominal=NOMINAL
                   float(fitness(nominal.to_vector()[None], walks, measured)[0]), int(result.nit),
                   int(result.nfev), seed)
 
+
+
+def fit_nominal(training):
+    """No calibration: MBO with the data sheet's legs (:data:`~odolab.kinematics.geometry.NOMINAL_LEGS`)."""
+    if not training or not all(hasattr(log, "angles") for log in training):
+        raise ValueError(f"training must be walk logs with 'angles', got {training!r}")
+    return Calibration("mbo_nominal", NAN, None, NOMINAL_LEGS)
+
+
+def fit_walks(training, *, seed=0, maxiter=60, popsize=8, progress=False):
+    """MBO's leg model fitted to training walks (their joint readings and camera readings) by
+    :func:`calibrate`, as the one Calibration: the legs its geometry, the search in ``details["fit"]``.
+    """
+    if not training or not all(hasattr(log, "angles") and hasattr(log, "measured") for log in training):
+        raise ValueError(f"training must be walk logs with 'angles' and 'measured', got {training!r}")
+    result = calibrate([log.angles for log in training], [log.measured for log in training],
+                       seed=seed, maxiter=maxiter, popsize=popsize, progress=progress)
+    return Calibration("mbo", NAN, None, result.legs, details={"fit": result})
 
 
 def combined_error(reference, odometry):

@@ -8,16 +8,25 @@ and the command line offers them, all from these tables; the common tests
   (``fit(laps)`` with a :class:`~odolab.calibration.carlike.Laps` whose heading changes come
   from the method's ``headings``: the Stargazer's readings, or the onboard gyro's integral);
 * :data:`RECORDED`: methods for recorded runs of a real (or exported) robot
-  (``fit(dataset, runs)``, its Calibration's geometry a :class:`~odolab.calibration.recorded.LogGeometry`).
+  (``fit(dataset, runs)``, its Calibration's geometry a :class:`~odolab.calibration.recorded.LogGeometry`);
+* :data:`LINE_SPIN`: the TwinCAT paper's corrections, fitted to its tests
+  (``fit(tests)`` with a :class:`~odolab.calibration.twincat.LineSpinTests`);
+* :data:`SQUARES`: UMBmark on simulated squares (``fit(squares)`` with a
+  :class:`~odolab.calibration.umbmark.Squares`);
+* :data:`WALKS`: the quadruped paper's family, fitted to training walks (``fit(training)``,
+  walk logs; the geometry a :class:`~odolab.calibration.direct.DirectMap` or the fitted legs;
+  a ``search`` method also takes the evolutionary search's ``seed``, ``maxiter``, ``popsize``
+  and ``progress``).
 
-Every fit returns the one :class:`~odolab.calibration.result.Calibration`.
+Every fit returns the one :class:`~odolab.calibration.result.Calibration`; :data:`FAMILIES`
+names every table.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Callable
 
-from odolab.calibration import carlike, recorded
+from odolab.calibration import carlike, direct, mbo, recorded, twincat, umbmark
 
 
 @dataclass(frozen=True)
@@ -26,7 +35,8 @@ class Method:
 
     ``diff_only`` marks a method that needs a differential drive (two driven wheels);
     ``headings`` says where a track method's true heading changes come from (``"stargazer"``
-    or ``"gyro"``, :func:`~odolab.experiments.track.laps_summary`).
+    or ``"gyro"``, :func:`~odolab.experiments.track.laps_summary`); ``search`` marks a fit
+    that also takes an evolutionary search's settings.
     """
 
     fit: Callable
@@ -34,6 +44,7 @@ class Method:
     color: str
     diff_only: bool = False
     headings: str = "stargazer"
+    search: bool = False
 
 
 # Okabe–Ito colours (safe for colour-blind readers), the same for a method in every figure.
@@ -56,6 +67,27 @@ RECORDED = {
     "least_squares": Method(recorded.fit_least_squares, "least squares on the whole runs", "#009E73"),
 }
 """Methods for recorded runs: fit(dataset, runs) -> Calibration."""
+
+LINE_SPIN = {
+    "line_spin": Method(twincat.fit_line_spin, "line and spin, Eqs. (15)–(16)", "#56B4E9", diff_only=True),
+}
+"""The TwinCAT paper's family: fit(tests) -> Calibration."""
+
+SQUARES = {
+    "umbmark": Method(umbmark.fit_umbmark, "UMBmark (Borenstein & Feng)", "#D55E00", diff_only=True),
+}
+"""UMBmark on squares: fit(squares) -> Calibration."""
+
+WALKS = {
+    "mbo_nominal": Method(mbo.fit_nominal, "MBO, nominal legs", "#E69F00"),
+    "direct": Method(direct.fit_command, "direct (GT04: command mapped)", "#CC79A7"),
+    "direct_engine": Method(direct.fit_engine_speed, "direct (engine speed mapped)", "#56B4E9"),
+    "mbo": Method(mbo.fit_walks, "MBO, calibrated", "#0072B2", search=True),
+}
+"""The quadruped paper's family: fit(training) -> Calibration."""
+
+FAMILIES = {"TRACK": TRACK, "RECORDED": RECORDED, "LINE_SPIN": LINE_SPIN, "SQUARES": SQUARES, "WALKS": WALKS}
+"""Every family's table, by name."""
 
 
 def method(family, name):

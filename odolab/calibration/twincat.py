@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
+from odolab.calibration.result import Calibration
 from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
 from odolab.sensors import INCREMENTS_PER_REV_TWINCAT
 
@@ -117,6 +118,35 @@ def corrected_geometry(geometry, line_error=0.0, spin_error=0.0):
     factor = corrected_scale_factor(1.0, line_error)                    # Eq. (15): D ∝ SF
     return DiffDriveGeometry(geometry.right_wheel_diameter * factor, geometry.left_wheel_diameter * factor,
                              corrected_wheel_base(geometry.wheel_base, spin_error))            # Eq. (16)
+
+
+@dataclass(frozen=True)
+class LineSpinTests:
+    """What the protocol's corrections fit: the geometry the first tests ran with, the line test's
+    mean %Error and the 1080° spin test's, run after the line's correction (fractions).
+    """
+
+    nominal: DiffDriveGeometry
+    line_error: float
+    spin_error: float
+
+
+def fit_line_spin(tests):
+    """The TwinCAT paper's two corrections (a :class:`LineSpinTests`) as the one Calibration:
+    Eq. (15) from the line, then Eq. (16) from the spin on the line-corrected wheels.
+
+    >>> c = fit_line_spin(LineSpinTests(DiffDriveGeometry(0.1, 0.1, 0.55), -0.0102, -0.0084))
+    >>> c.method, round(c.E_b, 4), c.E_d, round(c.geometry.wheel_base * 1000, 2)
+    ('line_spin', 0.9916, 1.0, 545.38)
+    """
+    if not isinstance(tests, LineSpinTests):
+        raise ValueError(f"tests must be a LineSpinTests (the nominal, the line's and the spin's error), got {tests!r}")
+    after_line = corrected_geometry(tests.nominal, line_error=tests.line_error)       # Eq. (15)
+    calibrated = corrected_geometry(after_line, spin_error=tests.spin_error)          # Eq. (16)
+    nominal = tests.nominal
+    return Calibration("line_spin", calibrated.wheel_base / nominal.wheel_base,     # E_b; E_d: D_R/D_L found
+                       calibrated.right_wheel_diameter / calibrated.left_wheel_diameter, calibrated,
+                       details={"after_line": after_line, "nominal": nominal})
 
 
 def wheel_diameter_for(sf, increments_per_rev=INCREMENTS_PER_REV_TWINCAT):

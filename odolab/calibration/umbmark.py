@@ -23,19 +23,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from odolab._validate import check_range
+from odolab.calibration.result import Calibration
 from odolab.kinematics.geometry import DiffDriveGeometry
 
 
 @dataclass(frozen=True)
-class UMBmarkResult:
-    """UMBmark's estimate: α, β (rad), E_d, E_b and the corrected geometry."""
+class Squares:
+    """What UMBmark fits: the end errors (true − odometry, (n, 2) in m, each in its run's start
+    frame) of the CW and of the CCW squares, their side (m) and the geometry the odometry used.
+    """
 
-    alpha: float
-    beta: float
-    radius: float
-    E_d: float
-    E_b: float
-    geometry: DiffDriveGeometry
+    cw_errors: np.ndarray
+    ccw_errors: np.ndarray
+    side: float
+    nominal: DiffDriveGeometry
 
 
 def _centre(errors, name):
@@ -61,8 +62,9 @@ def umbmark(cw_errors, ccw_errors, side, nominal: DiffDriveGeometry):
 
     Returns
     -------
-    UMBmarkResult
-        α and β (rad), E_d = D_R/D_L and E_b (wheel base found / nominal), and the corrected geometry.
+    Calibration
+        ``"umbmark"``'s: E_d = D_R/D_L and E_b (wheel base found / nominal), the corrected
+        geometry, α and β (rad), and the curved sides' radius R (m) in ``details``.
     """
     check_range("side", side, 0.0, 100.0, low_open=True, unit="m")
     x_cw, _ = _centre(cw_errors, "cw_errors")
@@ -80,4 +82,12 @@ def umbmark(cw_errors, ccw_errors, side, nominal: DiffDriveGeometry):
         left_wheel_diameter=2 / (ratio + 1) * d_a,
         wheel_base=e_b * b,
     )
-    return UMBmarkResult(float(alpha), float(beta), float(radius), float(e_d), float(e_b), geometry)
+    return Calibration("umbmark", float(e_b), float(e_d), geometry, float(alpha), float(beta),
+                       details={"radius": float(radius), "nominal": nominal})
+
+
+def fit_umbmark(squares):
+    """UMBmark (:func:`umbmark`) on simulated or measured squares (a :class:`Squares`): the Calibration."""
+    if not isinstance(squares, Squares):
+        raise ValueError(f"squares must be a Squares (the CW and CCW end errors, side, nominal), got {squares!r}")
+    return umbmark(squares.cw_errors, squares.ccw_errors, squares.side, squares.nominal)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from odolab.calibration.registry import TRACK
+from odolab.calibration.registry import TRACK, WALKS
 
 COLORS = {
     "true": "#000000",          # black: what really happened (the pen line)
@@ -185,11 +185,10 @@ def log_paths(ax, truth, paths):
 
 # -- the quadruped lab -------------------------------------------------------------
 
-QUADRUPED_COLORS = {"direct": COLORS["paper"], "direct_engine": COLORS["extra"],
-                    "mbo": COLORS["calibrated"], "mbo_nominal": COLORS["odometry"]}
-"""Colours of the quadruped's odometry methods."""
-QUADRUPED_LABELS = {"direct": "direct (GT04: command mapped)", "direct_engine": "direct (engine speed mapped)",
-                    "mbo": "MBO, calibrated", "mbo_nominal": "MBO, nominal legs"}
+QUADRUPED_COLORS = {name: entry.color for name, entry in WALKS.items()}
+"""Colours of the quadruped's odometry methods (the registry's)."""
+QUADRUPED_LABELS = {name: entry.label for name, entry in WALKS.items()}
+"""Their labels (the registry's)."""
 
 
 def gait_diagram(ax, angles, legs=None, dt=None, seconds=2.0):

@@ -22,8 +22,9 @@ import numpy as np
 
 from odolab import tracks
 from odolab._validate import check_positive_int, check_range
-from odolab.calibration import twincat
-from odolab.calibration.umbmark import UMBmarkResult, umbmark
+from odolab.calibration import registry, twincat
+from odolab.calibration.result import Calibration
+from odolab.calibration.umbmark import Squares
 from odolab.drive import drive
 from odolab.errors import FloorNoise, MeasurementNoise
 from odolab.kinematics.geometry import DiffDriveGeometry, scale_factor
@@ -232,8 +233,13 @@ class LineSpinResult:
     table4: TestResult
     table5: TestResult
     after_line: DiffDriveGeometry
-    calibrated: DiffDriveGeometry
+    calibration: Calibration
     elapsed_s: float
+
+    @property
+    def calibrated(self):
+        """The corrected geometry: Eq. (15)'s wheels and Eq. (16)'s wheel base (the calibration's)."""
+        return self.calibration.geometry
 
     def tables(self):
         """The five tables, as (title, TestResult) pairs in the paper's order."""
@@ -295,10 +301,11 @@ def line_spin_protocol(true, nominal=DiffDriveGeometry(), *, runs=3, seed=0, lin
     t2, t3, t4 = run_tests([("line", line_length, line_speed), ("spin", turn1, spin_rate),
                             ("spin", turn3, spin_rate)], after_line, true, runs=runs,
                            seed=int(seeds[1]), setup=setup, progress=progress, model=model)
-    calibrated = twincat.corrected_geometry(after_line, spin_error=t4.mean_percent_error / 100)   # Eq. (16)
-    (t5,) = run_tests([("spin", turn3, spin_rate)], calibrated, true, runs=runs,
+    calibration = registry.LINE_SPIN["line_spin"].fit(twincat.LineSpinTests(
+        nominal, t1.mean_percent_error / 100, t4.mean_percent_error / 100))        # Eqs. (15) then (16)
+    (t5,) = run_tests([("spin", turn3, spin_rate)], calibration.geometry, true, runs=runs,
                       seed=int(seeds[2]), setup=setup, progress=progress, model=model)
-    return LineSpinResult(true, nominal, t1, t2, t3, t4, t5, after_line, calibrated,
+    return LineSpinResult(true, nominal, t1, t2, t3, t4, t5, after_line, calibration,
                           time.perf_counter() - start)
 
 
@@ -309,7 +316,7 @@ class UMBmarkRun:
     side: float
     cw_errors: np.ndarray
     ccw_errors: np.ndarray
-    estimate: UMBmarkResult
+    estimate: Calibration
     cw_errors_after: np.ndarray
     ccw_errors_after: np.ndarray
     logs: tuple
@@ -335,14 +342,15 @@ class UMBmarkRun:
                 "final_pos_rms_before_m": self.final_pos_rms_before, "final_pos_rms_after_m": self.final_pos_rms_after}
 
 
-def square_errors(nominal, true, side, runs, seed=0, setup=Setup(), progress=False):
-    """UMBmark's squares: ``runs`` CW then ``runs`` CCW squares of ``side`` m in one world.
+def square_errors(nominal, true, side, runs, seed=0, setup=Setup(), progress=False, model="physics"):
+    """UMBmark's squares: ``runs`` CW then ``runs`` CCW squares of ``side`` m in one world
+    (``model="kinematic"``: the ideal twins'), as in :func:`run_tests`.
 
     Returns the end-point errors (true − odometry, arrays (runs, 2) in m, each in its
     run's start frame) of the CW and of the CCW runs, and the DriveLogs.
     """
     programs = [tracks.square(side, "cw")] * runs + [tracks.square(side, "ccw")] * runs
-    logs, _ = _drive_batch(programs, nominal, true, seed, setup, progress, "physics")
+    logs, _ = _drive_batch(programs, nominal, true, seed, setup, progress, model)
     errors = np.array([in_start_frame(log.pose[-1, :2], log.pose[0]) - log.odometry[-1, :2] for log in logs])
     return errors[:runs], errors[runs:], tuple(logs)
 
@@ -370,6 +378,6 @@ def umbmark_experiment(true, nominal=DiffDriveGeometry(), *, side=4.0, runs=5, s
     check_positive_int("runs", runs, 100)
     seeds = np.random.SeedSequence(seed).generate_state(2)
     cw, ccw, logs = square_errors(nominal, true, side, runs, int(seeds[0]), setup, progress)
-    estimate = umbmark(cw, ccw, side, nominal)
+    estimate = registry.SQUARES["umbmark"].fit(Squares(cw, ccw, side, nominal))
     cw2, ccw2, _ = square_errors(estimate.geometry, true, side, runs, int(seeds[1]), setup, progress)
     return UMBmarkRun(side, cw, ccw, estimate, cw2, ccw2, logs)

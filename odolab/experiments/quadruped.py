@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from odolab.calibration import direct, mbo
+from odolab.calibration import direct, mbo, registry
 from odolab.experiments.walks import EXPERIMENT1, EXPERIMENT2, MIXED, TRAINING, WalkSetup, walk
 from odolab.kinematics.geometry import NOMINAL_LEGS
 from odolab.sensors import JOINT_PERIOD
@@ -136,16 +136,19 @@ def odometry_paths(log, direct_maps, legs):
             "mbo": mbo.path(legs, log.angles)}
 
 
+DIRECT = {"command": "direct", "engine_speed": "direct_engine"}
+"""The registered direct map (:data:`~odolab.calibration.registry.WALKS`) of each signal it maps."""
+
+
 def calibrate_direct(training, signal="command"):
-    """The direct map fitted to the training walks' camera readings.
+    """The direct map fitted to the training walks' camera readings (the registry's fit's geometry).
 
     ``signal`` is ``"command"`` (the paper's baseline) or ``"engine_speed"``
     (the stronger variant).
     """
-    if signal not in ("command", "engine_speed"):
+    if signal not in DIRECT:
         raise ValueError(f"signal must be 'command' or 'engine_speed', got {signal!r}")
-    return direct.fit([getattr(log, signal) for log in training], JOINT_PERIOD,
-                      [log.measured for log in training])
+    return registry.WALKS[DIRECT[signal]].fit(training).geometry
 
 
 def protocol_walks(setup=WalkSetup(), seed=0, progress=False):
@@ -183,16 +186,20 @@ def quadruped_protocol(setup=WalkSetup(), seed=0, maxiter=60, popsize=8, progres
     if walks is not None and (len(walks) != 2 or not all(walks)):
         raise ValueError(f"walks must be (training, tests) as protocol_walks returns, got {len(walks)} parts")
     training, test_logs = protocol_walks(setup, seed, progress) if walks is None else walks
-    direct_maps = (calibrate_direct(training), calibrate_direct(training, "engine_speed"))
-    fit = fit_mbo(training, seed=seed, maxiter=maxiter, popsize=popsize, progress=progress)
+    search = {"seed": seed, "maxiter": maxiter, "popsize": popsize, "progress": progress}
+    fits = {name: m.fit(training, **search) if m.search else m.fit(training) for name, m in registry.WALKS.items()}
+    direct_maps = (fits["direct"].geometry, fits["direct_engine"].geometry)
+    fit = fits["mbo"].details["fit"]
     cases = tuple(evaluate(log, direct_maps, fit.legs) for log in test_logs)
     return QuadrupedResult(setup, training, test_logs, cases, direct_maps, fit, time.perf_counter() - t0)
 
 
 def fit_mbo(training, seed=0, maxiter=60, popsize=8, progress=False):
-    """MBO's leg model fitted to training walks (their joint readings and camera readings)."""
-    return mbo.calibrate([log.angles for log in training], [log.measured for log in training],
-                         seed=seed, maxiter=maxiter, popsize=popsize, progress=progress)
+    """MBO's leg model fitted to training walks (their joint readings and camera readings): the
+    registry's fit's search (an :class:`~odolab.calibration.mbo.MBOFit`).
+    """
+    return registry.WALKS["mbo"].fit(training, seed=seed, maxiter=maxiter, popsize=popsize,
+                                     progress=progress).details["fit"]
 
 
 def stride_scale(legs, logs, reference=NOMINAL_LEGS):
