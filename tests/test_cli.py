@@ -243,7 +243,7 @@ def test_every_progress_bar_is_labelled():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", "")) == "tqdm":
                 calls.append((path.name, {k.arg for k in node.keywords}))
-    assert len(calls) >= 3
+    assert {name for name, _ in calls} >= {"drive.py", "mbo.py"}    # the one drive loop's, MBO's search
     assert all("desc" in keywords for _, keywords in calls), calls
 
 
