@@ -212,7 +212,7 @@ def test_paw_solver_agrees_with_the_per_paw_reference(seed):
     rng = np.random.default_rng(seed)
     world = World(dt=0.004, mu=rng.uniform(0.2, 1.0), seed=seed)
     robots = [Quadruped(world, position=(3.0 * i, 0.0)) for i in range(3)]
-    solver = robots[0]._legs
+    solver = robots[0].joints
     solver._build()
     solver.contact = rng.random((3, 4)) < 0.7
     solver.contact[:, 0] = True                                 # every robot stands on a paw
