@@ -11,6 +11,7 @@ readings) next to the truth.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -155,29 +156,28 @@ def drive(robots, programs, *, progress=False, **computer_options):
         samples.append(computer.sample())
         return True
 
-    _control_loop(world, computer.PERIOD, _time_limit(programs), progress, cycle)
+    _control_loop(world, computer.PERIOD, max(sum(s.duration() for s in p) for p in programs), progress, cycle)
     arrays = {name: np.array([s[name] for s in samples]) for name in samples[0]}
     log = getattr(computer, "LOG", DriveLog)
     return [log(np.array(time), **{name: a[:, i] for name, a in arrays.items()}) for i in range(len(robots))]
 
 
-def _time_limit(programs):
-    """Simulated seconds after which a run is declared stuck."""
-    return 2.0 * max(sum(s.duration() for s in p) for p in programs) + 30.0
-
-
-def _control_loop(world, period, limit, progress, cycle):
+def _control_loop(world, period, duration, progress, cycle):
     """Call ``cycle(t)`` every control ``period`` (s) and step the world, until it returns False.
 
-    ``t`` is the simulated time since the start (s); a progress bar over
-    simulated time is shown if ``progress``; past ``limit`` s it raises.
+    ``t`` is the simulated time since the start (s); ``duration`` is how long the programs take
+    at full speed (s): a progress bar over simulated time counts to it if ``progress`` (and
+    stays full for the approach to the last end); past twice it and 30 s more, the run is
+    declared stuck and it raises.
     """
     substeps = max(1, int(round(period / world.dt)))
-    bar = tqdm(total=round(limit / 2), desc="simulating", unit="sim s", disable=not progress, leave=False)
+    limit = 2.0 * duration + 30.0
+    total = max(1, math.ceil(duration))
+    bar = tqdm(total=total, desc="simulating", unit="sim s", disable=not progress, leave=False)
     t0 = world.time
     while cycle(world.time - t0):
         world.step(substeps)
-        bar.update(min(1, round(world.time - t0) - bar.n))
+        bar.update(max(0, min(total, round(world.time - t0)) - bar.n))
         if world.time - t0 > limit:
             raise RuntimeError(f"the programs did not finish within {limit:.0f} s of simulated time")
     bar.close()

@@ -154,3 +154,17 @@ def test_a_walk_segment_and_a_quadrupeds_computer_refuse_what_they_cannot_do():
         drive(robots[1:], [WALK_AHEAD])
     with pytest.raises(ValueError, match="command vx must be in"):
         drive(robots, [(tracks.Segment("walk", 1.0, twist=(2.0, 0.0, 0.0)),), WALK_AHEAD])
+
+
+def test_the_progress_bar_counts_to_the_programs_duration_and_a_stuck_run_raises(capsys):
+    """The bar counted to half the time limit (it vanished at 40 %); a robot that cannot finish its
+    program (motors too weak to turn the wheels) is stopped at the limit, with the reason.
+    """
+    world = IdealWorld()
+    drive([IdealDiffDrive(world)], [LINE], increments_per_rev=20480, progress=True)   # 1 m at 0.3 m/s, 1 s still
+    assert "0/5 [" in capsys.readouterr().err
+    from odolab.robots.diffdrive import DiffDriveBuild
+    world = World(dt=0.01)
+    stuck = DiffDriveRobot(world, build=DiffDriveBuild(motor_torque=1e-4))
+    with pytest.raises(RuntimeError, match="did not finish within 39 s"):
+        drive([stuck], [LINE], increments_per_rev=20480)

@@ -123,7 +123,9 @@ def test_the_wheel_alone_gives_the_command_line_and_the_course(tmp_path):
     env = tmp_path / "env"
     subprocess.run([sys.executable, "-m", "venv", str(env)], check=True)
     python = str(env / "bin" / "python")
-    install = subprocess.run([python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+    # --no-compile: Python compiles what it imports anyway; byte-compiling every installed module
+    # first took half of this install (41 s against 19.5 s here)
+    install = subprocess.run([python, "-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-compile",
                               *(str(p) for p in wheel.glob("*.whl")), "-c", str(ROOT / "binder" / "constraints.txt")],
                              capture_output=True, text=True, timeout=900, cwd=tmp_path)
     assert install.returncode == 0, install.stderr[-3000:]
