@@ -33,7 +33,7 @@ NAMES = {
     "sensors": ("INCREMENTS_PER_REV_TWINCAT", "INCREMENTS_PER_REV_CAR"),
     "physics.world": ("World", "FloorPatch"),
     "robots.diffdrive": ("DiffDriveRobot",),
-    "robots.carlike": ("CarLikeRobot", "Steering"),
+    "robots.carlike": ("CarBuild", "CarLikeRobot", "Steering"),
     "robots.quadruped": ("Quadruped",),
     "drive": ("DriveLog",),
     "experiments.diffdrive": ("Setup", "drive_once", "run_tests", "line_spin_protocol", "umbmark_experiment",

@@ -22,6 +22,8 @@ from odolab.tracks import KINDS, PAUSE, STRAIGHT, TURN, WALK
 TIME_TOLERANCE = 1e-9
 """How close (s) to its end a walk segment counts as done: its end is a sum of durations, the
 cycles' times a sum of periods, and the two may differ in the last digit."""
+_NO_LENGTH = 1e-6
+"""Segments shorter than this (m or rad) are looked past when a computer anticipates the next one."""
 
 
 @dataclass(frozen=True)
@@ -56,9 +58,12 @@ class _Programs:
                 self.kind[i, j], self.amount[i, j], self.speed[i, j], self.curvature[i, j] = (
                     KINDS[seg.kind], seg.amount, seg.speed, seg.curvature)
                 self.twist[i, j] = seg.twist
+                if seg.kind == "pause" and j:                 # a pause holds the steering it follows: a car
+                    self.curvature[i, j] = self.curvature[i, j - 1]   # brakes to its stop on its curve
         self.length = np.array([len(p) for p in programs])
         self.sign = np.where(self.amount < 0, -1.0, 1.0)
         self.run_out = self._run_out()
+        self.following = self._following()
         self.k = np.arange(len(programs))
         self.seg = np.zeros(len(programs), dtype=int)
         self.done = np.zeros(len(programs))
@@ -76,6 +81,16 @@ class _Programs:
                                   & (self.sign[:, j + 1] == self.sign[:, j]))
             run_out[:, j] = np.where(self.goes_on[:, j], np.abs(self.amount[:, j + 1]) + run_out[:, j + 1], 0.0)
         return run_out
+
+    def _following(self):
+        """(K, segments): the curvature (1/m) of the motion after each segment, past any segment of no
+        length that it goes on through (a stadium's straights of length 0, 1e-9 m: a circle's lap).
+        """
+        following = np.zeros_like(self.curvature)
+        for j in range(self.amount.shape[1] - 2, -1, -1):
+            skip = self.goes_on[:, j] & (np.abs(self.amount[:, j + 1]) < _NO_LENGTH) & self.goes_on[:, j + 1]
+            following[:, j] = np.where(skip, following[:, j + 1], self.curvature[:, j + 1])
+        return following
 
     def _select(self):
         """Each robot's current segment's entries, looked up once per segment change."""
@@ -112,7 +127,7 @@ class _Programs:
         and the walk command (twist, (K, 3)).
         """
         kind, _, sign, speed, curvature, run_out, twist = self.now
-        following = self.curvature[self.k, np.minimum(self.seg + 1, self.curvature.shape[1] - 1)]
+        following = self.following[self.k, self.seg]
         return kind, self.remaining + run_out, sign, speed, curvature, (self.remaining, following), twist
 
 

@@ -13,10 +13,12 @@ from odolab.calibration.carlike import PAPER_TABLE4, paper_lap_scatter
 from odolab.course import tables
 from odolab.drive import drive
 from odolab.experiments.laps import no_slip_lap, segment_overruns, track_runs, true_turn
+from odolab.experiments.steering import fit_circle
 from odolab.experiments.track import PairedTest, calibrate_all, pose_errors, steering_calibration, track_protocol
 from odolab.kinematics.geometry import CarGeometry
+from odolab.physics.contacts import GRAVITY
 from odolab.physics.world import World
-from odolab.robots.carlike import CarLikeRobot, Steering
+from odolab.robots.carlike import CarBuild, CarLikeRobot, Steering
 from odolab.robots.computer import CONTROL_PERIOD
 from odolab.sensors import Gyro
 
@@ -107,10 +109,59 @@ def test_paper_car_from_table1():
     assert p.rmse_rows["proposed"]["sqrt_sum_of_squares_deg"] == pytest.approx(4.3, abs=0.05)
 
 
-def test_steering_calibration_finds_the_offset():
+def test_steering_calibration_finds_the_offset_and_the_tyres_slip():
+    """The circles at two speeds give the servo's map and the slip angle per sideways acceleration
+    that the tyres' cornering stiffness predicts, 1/(C·g) rad per m/s², within 25 % (a second-order
+    term, the least well determined of the three).
+    """
     fit = steering_calibration(Steering(offset=0.03), noise="none")
-    assert fit.belief.offset == pytest.approx(0.03, abs=3e-3)
-    assert fit.belief.gain == pytest.approx(Steering().gain, rel=0.02)
+    assert fit.belief.offset == pytest.approx(0.03, abs=3e-4)
+    assert fit.belief.gain == pytest.approx(Steering().gain, rel=2e-3)
+    assert fit.belief.slip == pytest.approx(1 / (CarBuild().cornering_stiffness * GRAVITY), rel=0.25)
+    assert fit.speeds == pytest.approx(np.repeat([1.0, 2.0], 4), rel=0.04)   # the encoders' speeds, near the asked
+
+
+def test_steering_fitted_at_two_speeds_closes_laps_at_others():
+    """A map fitted at one speed leaves laps at other speeds degrees short or long; the slip term
+    holds them within 2° (0.5 to 2 m/s on the default track).
+    """
+    belief = steering_calibration(Steering(), noise="none").belief
+    for speed in (0.5, 2.0):
+        for lap in track_runs(CarGeometry(), runs=1, noise="none", speed=speed, belief=belief):
+            assert abs(abs(np.degrees(true_turn(lap))) - 360.0) < 2.0, (speed, lap.direction)
+
+
+def test_a_lap_stops_on_its_line():
+    """The braking approach commands a·T less than the speed it wants, T the throttle loop's lag,
+    so the car stops within 5 mm past where its odometry says the lap ends, its twin (no rolling
+    resistance) within 1 cm (both ran 3 cm past).
+    """
+    for model, within in (("physics", 0.005), ("kinematic", 0.01)):
+        for speed in (0.5, 2.0):
+            for lap in track_runs(CarGeometry(), runs=1, noise="none", speed=speed, model=model):
+                travel = np.hypot(*np.diff(lap.log.odometry[:, :2], axis=0).T).sum()
+                past = travel - sum(seg.amount for seg in lap.program[:-1])
+                assert 0.0 <= past < within, (model, speed, lap.direction, past)
+
+
+def test_constant_command_circles_stay_put():
+    """The steered wheels' bodies follow their kingpins: the circles' centres stay within 0.1 mm per
+    turn (the pivot joints pushed them 3.7 mm a turn at 1 m/s when the bodies only had the kingpins'
+    velocity), and the radius holds from turn to turn.
+    """
+    world = World(dt=0.005)
+    car = CarLikeRobot(world)
+    (log,) = drive([car], [tracks.circle(0.75, 1.0, 5.0)], increments_per_rev=1200, steering_belief=Steering(),
+                   gyro=Gyro(world.rng))
+    turns = np.unwrap(log.pose[:, 2]) / (2 * np.pi)
+    centres, radii = [], []
+    for k in (1, 3):                                          # the second and the fourth of five (not the stop)
+        part = (turns >= k) & (turns < k + 1)
+        centre, radius = fit_circle(log.pose[part, :2])
+        centres.append(centre)
+        radii.append(radius)
+    assert np.hypot(*np.subtract(*centres)) / 2 < 1e-4
+    assert radii[0] == pytest.approx(radii[1], rel=1e-4)
 
 
 def test_fast_car_slides_off_the_curve():
@@ -232,20 +283,23 @@ def _preview_misses(tread, right, left, offset_deg, speed):
                          [(0.0, 0.0, 0.0, 0.0, 1.0), (3.5, 2.1, -2.1, 0.0, 1.0), (-2.0, 1.0, -1.0, 1.5, 2.0),
                           (6.0, -4.0, 4.0, -3.0, 0.3)])
 def test_the_segment_by_segment_lap_follows_the_ideal_twin(tread, right, left, offset_deg, speed):
-    bound = 0.03 if speed <= 1.0 else 0.06                 # 30 mm and 2° up to 1 m/s, 60 mm and 4° at 2 m/s
+    # what no_slip_lap's docstring states: path and end within 21 and 33 mm up to 1 m/s, 55 and 77 mm
+    # beyond; the end's heading within 2.3° and 4°
+    path, end_bound, heading_bound = (0.021, 0.033, 0.04) if speed <= 1.0 else (0.055, 0.077, 0.07)
     for largest, end, heading in _preview_misses(tread, right, left, offset_deg, speed):
-        assert largest < bound and end < bound and heading < (0.04 if speed <= 1.0 else 0.07)
+        assert largest < path and end < end_bound and heading < heading_bound
     if tread == 0.0:                                   # without overruns: the commanded lap, corners rounded
         assert np.allclose(no_slip_lap(CarGeometry())[-1], [0.0, 0.0, 2 * np.pi], atol=0.03)
 
 
 @pytest.mark.parametrize("corner", list(itertools.product((-6, 6), (-4, 4), (-4, 4), (-3, 3))), ids=str)
 def test_the_preview_meets_its_stated_accuracy_at_the_sliders_corners_and_top_speed(corner):
-    """What no_slip_lap's docstring states at 3.5 m/s, its worst speed: its path within 0.17 m of the
-    twin's, its end within 0.19 m.
+    """What no_slip_lap's docstring states at 3.5 m/s, its worst speed: its path within 55 mm of the
+    twin's, its end within 77 mm (it said 0.17 m and 0.19 m when the lap ran 3 cm past its line, the
+    braking straightened the wheels and the turn-in waited for a control cycle).
     """
     for largest, end, _ in _preview_misses(*corner, 3.5):
-        assert largest < 0.17 and end < 0.19
+        assert largest < 0.055 and end < 0.077
 
 
 def test_laps_and_fresh_laps_can_share_one_world():

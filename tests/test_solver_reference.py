@@ -96,11 +96,13 @@ def _wheel_reference(w, states, inv_mass, inv_moment, dt):
         out.append((dp, new, pm_c, omega))
     for row, (dp, *_) in zip(rows, out, strict=True):
         push(row, dp)
-    for i, row in enumerate(rows):                              # a steered wheel moves with its kingpin
+    for i, row in enumerate(rows):                              # a steered wheel moves onto its kingpin
         b, a = row["b"], w["axis_body"][i]
         if a != b:
             v = u[b]
-            u[a][0], u[a][1] = v[0] - v[2] * row["r"][1], v[1] + v[2] * row["r"][0]
+            gap = (states[b, 1] + row["r"][0] - states[a, 1], states[b, 2] + row["r"][1] - states[a, 2])
+            u[a][0] = v[0] - v[2] * row["r"][1] + gap[0] / dt    # v_k + (x_k − x_w)/dt
+            u[a][1] = v[1] + v[2] * row["r"][0] + gap[1] / dt
     return (np.array([u[b] for b in range(len(states))]), np.array([o[3] for o in out]),
             np.array([o[1] for o in out]), np.array([o[2] for o in out]))
 

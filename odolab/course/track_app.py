@@ -1,6 +1,7 @@
 """The car lab's live app (notebook 03): errors on the stadium track, the protocol, the methods."""
 from __future__ import annotations
 
+import dataclasses
 import html
 
 import ipywidgets as w
@@ -87,8 +88,9 @@ class TrackApp(App):
         if speed not in self._overruns:                 # one twin lap per speed, then reused
             (_, lap) = track_runs(CarGeometry(), runs=1, speed=speed, noise="none", model="kinematic")
             self._overruns[speed] = segment_overruns(lap)
+        belief = dataclasses.replace(self._steering_fit().belief, slip=0.0)   # the twin's tyres do not slip
         path = no_slip_lap(self.true_geometry(), steering=Steering(offset=np.radians(self.offset.value)),
-                           belief=self._steering_fit().belief, overruns=self._overruns[speed], speed=speed)
+                           belief=belief, overruns=self._overruns[speed], speed=speed)
         return path[:, 0], path[:, 1]
 
     def draw_result(self):

@@ -20,8 +20,7 @@ from odolab.kinematics import odometry
 from odolab.kinematics.geometry import CarGeometry
 from odolab.kinematics.odometry import in_start_frame, wrap_angle
 from odolab.physics.world import World
-from odolab.robots.carlike import RESPONSE, CarLikeRobot, Steering
-from odolab.robots.computer import CONTROL_PERIOD
+from odolab.robots.carlike import SERVO_SETTLE, CarLikeRobot, Steering, response, steering_angle
 from odolab.robots.ideal import IdealCar, IdealWorld
 from odolab.sensors import INCREMENTS_PER_REV_CAR, Gyro, Stargazer
 
@@ -148,19 +147,22 @@ def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None
     gives, κ = tan δ_true(u) / L, u the command the computer derives from ``belief``; only the
     arc's length depends on the wheels: the computer ends it when its odometry has gone the
     segment's length (plus its ``overruns``, from :func:`segment_overruns`; the last one is
-    the braking, driven at the settling pause's curvature).  Between arcs the computer turns in
+    the braking, on the last bend: the settling pause holds the steering).  Between arcs the computer turns in
     early (:meth:`~odolab.robots.carlike.CarComputer.command`), the servo slews at its rate and
-    the path's curvature lags it (:data:`~odolab.robots.carlike.RESPONSE`): the steering angle
-    is a ramp along the path, its curvature a first-order lag of the ramp's (at ``speed`` m/s).
+    the path's curvature lags it by the servo's settling (:data:`~odolab.robots.carlike.SERVO_SETTLE`):
+    the steering angle is a ramp along the path, its curvature a first-order lag of the ramp's
+    (at ``speed`` m/s).
     Per true metre of curvature κ the rear wheels roll 1 ± κT/2 (T the true tread) and the
     encoders, read with the nominal diameters, say r_R(1 + κT/2) and r_L(1 − κT/2), r = D_n/D:
     the odometry goes f = [r_R(1 + κT/2) + r_L(1 − κT/2)] / 2 and turns
     [r_R(1 + κT/2) − r_L(1 − κT/2)] / T_n.  With the overruns of one twin lap of the same speed
     it follows the twin's lap, in a millisecond instead of a lap of control cycles: a live preview.
     At the corners of the track app's sliders (tread ±6 %, wheels ±4 %, servo offset ±3°) its path
-    stays within 15 mm of the twin's at 0.3 m/s, 42 mm at 1 m/s and 0.17 m at 3.5 m/s (its end
-    within 13 mm, 42 mm and 0.19 m), where the servo's slew and the lag take a larger share of
+    stays within 10 mm of the twin's at 0.3 m/s, 21 mm at 1 m/s and 55 mm at 2 to 3.5 m/s (its
+    end within 10 mm, 33 mm and 77 mm), where the servo's slew and the lag take a larger share of
     each bend; the apps tell, beside each run, how far the preview ends from the physics.
+    The twin's tyres do not slip: give it a ``belief`` without the slip term
+    (``dataclasses.replace(belief, slip=0.0)``) to preview a car that steers for its slip.
     ``step`` (m) spaces the points.
     """
     from scipy.signal import lfilter  # here, not at import: scipy.signal costs 0.7 s to import
@@ -178,21 +180,22 @@ def no_slip_lap(true, nominal=CarGeometry(), *, steering=Steering(), belief=None
         right, left = r_right * (1 + kappa * true.tread / 2), r_left * (1 - kappa * true.tread / 2)
         return (right + left) / 2, (right - left) / nominal.tread
 
-    believed_angle = np.array([np.arctan(nominal.wheelbase * seg.curvature) for seg in program])
+    curvatures = np.array([seg.curvature for seg in program[:-1]] + [program[-2].curvature])   # braking: the last bend
+    believed_angle = steering_angle(curvatures, speed, nominal.wheelbase, belief.slip)
     angle = steering.angle(belief.command(believed_angle))                     # the true servo's δ
     kappa_arc = np.tan(angle) / true.wheelbase                                  # bicycle model: κ = tan δ / L
     lengths = amounts / odometry_per_metre(kappa_arc)[0]                         # true metres: odometry's f
     junction = np.cumsum(lengths)[:-2]                                          # where the arcs meet (true m)
-    # the turn-in, and a control cycle more: the computer turns in on the first cycle past its lead
-    # (half a cycle early, on average), and the twin's servo and lag step at the start of each cycle
-    lead = speed * (np.abs(np.diff(believed_angle[:-1])) / belief.rate / 2 + RESPONSE + CONTROL_PERIOD)
+    # the turn-in: the computer's, timed within its control cycle (CarComputer._anticipated)
+    travel = np.abs(np.diff(np.arctan(nominal.wheelbase * curvatures[:-1])))
+    lead = speed * (travel / belief.rate / 2 + response(speed, belief.slip))
     width = speed * np.maximum(np.abs(np.diff(angle[:-1])) / steering.rate, 1e-9)        # the servo's slew
     moving = lengths[:-1].sum()
     n = max(2, int(np.ceil(moving / step)))
     s = (np.arange(n) + 0.5) * moving / n
     ramps = np.clip((s[:, None] - (junction - lead)) / width, 0.0, 1.0)        # (n, junctions)
     servo = np.tan(angle[0] + ramps @ np.diff(angle[:-1])) / true.wheelbase     # the servo's curvature
-    a = np.exp(-moving / n / (speed * RESPONSE))
+    a = np.exp(-moving / n / (speed * SERVO_SETTLE))
     kappa, _ = lfilter([1 - a], [1, -a], servo, zi=[a * servo[0]])              # κ' = (κ_servo − κ) / (v τ)
     kappa = np.append(kappa, kappa_arc[-1])
     ds = np.append(np.full(n, moving / n), lengths[-1])                         # and the braking

@@ -322,7 +322,7 @@ def track_protocol(E_b=1.0351, E_d=1.0426, *, straight=1.5, radius=0.75, runs=30
     check_reach(radius, true, steering)
     seeds = np.random.SeedSequence(seed).generate_state(3)
     if model == "kinematic":
-        fit = steering_fit or SteeringFit(np.zeros(0), np.zeros(0), np.zeros(0), steering)
+        fit = steering_fit or SteeringFit(*np.zeros((4, 0)), steering)
     else:
         fit = steering_fit or steering_calibration(steering, nominal, true, noise=noise, seed=int(seeds[0]))
     def drive_laps(n, seed):
@@ -363,12 +363,22 @@ def estimate_spread(runs, nominal, straight=None, radius=None, laps=(1, 5), meth
     return out
 
 
+@functools.lru_cache(maxsize=32)
+def _noiseless_steering(E_b, E_d, seed):
+    """The map the preliminary steering calibration fits, without noise, to the car of these errors
+    (kept: each track of a sweep drives the same cars).
+    """
+    nominal = CarGeometry()
+    return steering_calibration(Steering(), nominal, nominal.with_errors(E_b, E_d), noise="none", seed=seed).belief
+
+
 def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0.75, speed=1.0, seed=0,
                 model="physics"):
     """Each method's signed residual (estimate − truth) as the injected errors grow (no noise, one
     lap each way), on the pymunk car or (``model="kinematic"``) its ideal twin.
 
-    For each size s the car gets E_b = 1 + s and E_d = 1 + s.  Returns
+    For each size s the car gets E_b = 1 + s and E_d = 1 + s; the pymunk car's steering is
+    calibrated first, as the protocol's is (noiseless: :func:`steering_calibration`).  Returns
     ``(sizes, {"E_b": {method: residuals}, "E_d": {method: residuals}})``.
     """
     nominal = CarGeometry()
@@ -376,8 +386,10 @@ def error_sweep(sizes=(0.005, 0.01, 0.02, 0.04, 0.08), *, straight=1.5, radius=0
     out = {"E_b": {m: [] for m in methods}, "E_d": {m: [] for m in methods}}
     for size in sizes:
         truth = {"E_b": 1 + size, "E_d": 1 + size}
-        laps = track_runs(nominal.with_errors(truth["E_b"], truth["E_d"]), nominal, straight=straight,
-                          radius=radius, runs=1, speed=speed, noise="none", seed=seed, model=model)
+        true = nominal.with_errors(truth["E_b"], truth["E_d"])
+        belief = _noiseless_steering(truth["E_b"], truth["E_d"], seed) if model == "physics" else None
+        laps = track_runs(true, nominal, belief=belief, straight=straight, radius=radius, runs=1, speed=speed,
+                          noise="none", seed=seed, model=model)
         for name, c in calibrate_all(laps, nominal, straight, radius).items():
             if name in out["E_b"]:
                 out["E_b"][name].append(c.E_b - truth["E_b"])

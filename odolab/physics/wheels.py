@@ -172,7 +172,7 @@ class WheelSolver:
         rows.warm_start(u)
         for _ in range(self.world.sweeps):          # Jacobi sweeps, warm started
             rows.solve(u)
-        self._carry_steered_wheels(u, rows.offset)
+        self._carry_steered_wheels(rec, u, rows.offset, dt)
         self.omega[:] = rows.omega
         self._warm_contact, self._warm_motor = rows.p, rows.p_motor
         self.last_limit = rows.limit
@@ -196,18 +196,23 @@ class WheelSolver:
         self.phi_ref = self.phi + np.minimum(np.maximum(self.phi_ref + self.omega_ref * dt - self.phi, -MAX_LAG),
                                              MAX_LAG)
 
-    def _carry_steered_wheels(self, u, offset):
-        """Give each steered wheel's body the velocity of its kingpin on the chassis.
+    def _carry_steered_wheels(self, rec, u, offset, dt):
+        """Give each steered wheel's body the velocity that brings it onto its kingpin in this step.
 
-        The tyre force acts on the chassis; without this the wheel bodies would
-        keep their old velocity and their joints would drag the chassis back.
-        ``offset`` are the contacts' world-frame offsets from their bodies (complex, m).
+        The tyre force acts on the chassis; the wheel's body only carries the servo.  It moves
+        with its kingpin's velocity plus what closes the gap left to the kingpin (m/s):
+        v_w = v_k + (x_k − x_w)/dt.  With the kingpin's velocity alone the gap would grow a
+        little each step, as a chord leaves its arc, and the pivot joint, pulling it shut, would
+        push the chassis toward a direction fixed by the car's start: its circles would drift
+        (3.7 mm a turn at 1 m/s), whatever the step.  ``offset`` are the contacts' world-frame
+        offsets from their bodies (complex, m; a steered wheel's contact is its kingpin).
         """
         steered = self._steered
         if steered.size:
-            chassis = u[self._body[steered]]
-            kingpin = chassis[:, 0] + 1j * (chassis[:, 1] + chassis[:, 2] * offset[steered])
-            u[self._axis_body[steered], :2] = kingpin.view(float).reshape(-1, 2)
+            chassis, wheel = self._body[steered], self._axis_body[steered]
+            kingpin = u[chassis, 0] + 1j * (u[chassis, 1] + u[chassis, 2] * offset[steered])   # v_k = v + ω × r
+            gap = rec[chassis, 1] + 1j * rec[chassis, 2] + offset[steered] - (rec[wheel, 1] + 1j * rec[wheel, 2])
+            u[wheel, :2] = (kingpin + gap / dt).view(float).reshape(-1, 2)
 
 
 class _StaticRows:

@@ -34,29 +34,33 @@ BRAKE = 1.0
 """Deceleration (m/s²) of the car computer's approach to a segment's end: v = √(2·a·remaining)."""
 SPEED_GAIN = 4.0
 """Gain of the throttle's speed feedback (dimensionless): u = (v + K·(v − v_encoders)) / (r·ω_free)."""
-RESPONSE = 0.075
-"""How long (s) the car's yaw lags its servo's slew (the servo's settling, the tyres' slip angles
-building up, the chassis's yaw inertia): the driver's turn-in leads by this much more."""
 SERVO_SETTLE = 0.02
 """Time constant (s) of the steering servo's position loop near its target: it slews at its
 rate limit, then settles within a few of these (pymunk's joints default to 0.16 s, a soft servo)."""
+SLIP_LAG = 2.0
+"""How many times its tyres' slip per sideways acceleration (s²/m) a car's yaw lags its servo (s per
+m/s): the tyres build their slip angles as the chassis yaws, more slowly the faster it goes."""
 _CREEP = 0.02
 """Slowest speed (m/s) of the approach, so the car never stalls short of the end."""
 
 
 @dataclass(frozen=True)
-@bounded(gain=Range(0.0, 1.2, "rad", low_open=True), offset=Range(-0.2, 0.2, "rad"))
+@bounded(gain=Range(0.0, 1.2, "rad", low_open=True), offset=Range(-0.2, 0.2, "rad"),
+         slip=Range(-0.05, 0.05, "rad·s²/m"))
 class Steering:
     """The steering servo's map from command u ∈ [−1, 1] to the virtual (bicycle) angle.
 
     δ = gain·u + offset (rad); ``rate`` is the servo's slew rate (rad/s) and
-    ``torque`` its torque limit (N·m).
+    ``torque`` its torque limit (N·m).  ``slip`` is a belief's own: the tyres' slip angle
+    per unit of sideways acceleration (rad per m/s²) that the car's computer steers for
+    (:func:`steering_angle`); the preliminary calibration fits it, the true servo ignores it.
     """
 
     gain: float = 0.45
     offset: float = 0.0
     rate: float = 4.0
     torque: float = 5.0
+    slip: float = 0.0
 
     def angle(self, command):
         """Virtual steering angle (rad) for a command in [−1, 1]."""
@@ -94,6 +98,54 @@ class CarBuild:
     cornering_stiffness: float = 15.0
 
 
+def steering_angle(curvature, speed, wheelbase, slip):
+    """Virtual steering angle δ (rad) that drives the rear axle's midpoint on ``curvature`` (1/m)
+    at ``speed`` (m/s) when each tyre runs at the slip angle α = slip·v²·κ (rad; ``slip`` in
+    rad per m/s², 0 for rolling without slip).
+
+    With both axles' velocities turned by α from their wheels' planes, the turning centre lies
+    where their normals meet: R = L·cos(δ − α)/sin δ, so tan δ = L·κ·cos α / (1 − L·κ·sin α);
+    with α = 0 it is the bicycle's tan δ = L·κ.
+
+    >>> float(steering_angle(1 / 0.75, 2.0, 0.31, 0.0)) == float(np.arctan(0.31 / 0.75))
+    True
+    >>> round(float(np.degrees(steering_angle(1 / 0.75, 2.0, 0.31, 1 / (15 * 9.81)))), 2)
+    22.75
+    """
+    k = np.asarray(curvature, dtype=float)
+    alpha = slip * np.square(speed) * k                           # α = slip·v²·κ
+    return np.arctan(wheelbase * k * np.cos(alpha) / (1 - wheelbase * k * np.sin(alpha)))
+
+
+def response(speed, slip):
+    """How long (s) a car's yaw lags its steering servo's slew at ``speed`` (m/s): the servo's settling
+    (:data:`SERVO_SETTLE`) and its tyres building their slip angles, ``slip`` (rad per m/s², see
+    :func:`steering_angle`) times :data:`SLIP_LAG` times the speed.  With the slip the kit's car's
+    calibration fits (0.0065) it gives 26, 33, 39, 46 ms at 0.5, 1, 1.5, 2 m/s; the car's turning
+    then comes 4 to 11 ms later than the lead this gives, at the turn-in and the turn-out alike (at
+    2 m/s the turn-in 11 ms, the turn-out 4 ms), so each bend keeps its whole turn.
+
+    >>> round(float(response(1.0, 0.0065)), 4)
+    0.033
+    """
+    return SERVO_SETTLE + SLIP_LAG * slip * np.abs(speed)
+
+
+def throttle_lag(build, wheel_radius):
+    """Time constant T (s) of the car's speed under its throttle's feedback: with the motor's
+    τ = τ_stall·(u − ω/ω_free) and u = (v_c + K·(v_c − v))/(r·ω_free), the car's speed follows the
+    command as m_e·dv/dt = τ_stall·(1 + K)·(v_c − v)/(r²·ω_free), m_e its mass and the rear wheels'
+    spin inertia (m + 2·I/r²): T = m_e·r²·ω_free / (τ_stall·(1 + K)).  On its braking approach the
+    computer commands a·T less than the speed it wants, so its car, which trails the command by
+    a·T, stops on the line (without it the kit's car ran 3 cm past it).
+
+    >>> round(throttle_lag(CarBuild(), 0.1005 / 2), 4)
+    0.1276
+    """
+    effective_mass = build.mass + 2 * build.spin_inertia / wheel_radius ** 2
+    return effective_mass * wheel_radius ** 2 * build.free_speed / (build.stall_torque * (1 + SPEED_GAIN))
+
+
 def ackermann(delta, wheelbase, track):
     """Ackermann angles (right, left) of the front wheels for a virtual angle δ (rad)."""
     delta = np.asarray(delta, dtype=float)
@@ -106,10 +158,13 @@ class CarComputer(Computer):
 
     Curvatures become steering commands through ``steering_belief``, the
     :class:`Steering` map the computer believes in (from the preliminary
-    calibration, Fig. 7), with the nominal wheelbase: tan δ = L·κ.  The steering
-    is open loop, as in the paper; the throttle holds the segment's speed from the
-    encoders and brakes on the approach law v = √(2·a·remaining) (:data:`BRAKE`), so
-    the car stops where its odometry says the lap ends, as a real test's car does.
+    calibration, Fig. 7), with the nominal wheelbase and the tyres' slip at the
+    encoders' speed (:func:`steering_angle`; tan δ = L·κ without slip), re-set each
+    cycle as the car's speed changes.  The steering is open loop, as in the paper; the
+    throttle holds the segment's speed from the encoders and brakes on the approach law
+    v = √(2·a·remaining) − a·T (:data:`BRAKE`, :func:`throttle_lag`), so the car stops
+    where its odometry says the lap ends, as a real test's car does, its wheels still
+    turned for the bend it ends in.
     The gyro reads the chassis's mean yaw rate over each control cycle.  Before each bend
     the computer turns in early (:meth:`_anticipated`), as a driver does.
     """
@@ -121,10 +176,12 @@ class CarComputer(Computer):
         self.stall = np.array([c.build.stall_torque for c in cars])
         self.free = np.array([c.build.free_speed for c in cars])
         self.ramp = np.array([c.build.throttle_rate for c in cars]) * CONTROL_PERIOD
+        self.lag = np.array([throttle_lag(c.build, r) for c, r in zip(cars, self.wheel_radius, strict=True)])
         self.rear = -np.array([c.build.cg_ahead for c in cars])
         self.belief, self.gyro = steering_belief, gyro
         self.throttle = np.zeros(len(cars))
-        self.curvature = np.full(len(cars), np.nan)
+        self.steering = np.full(len(cars), np.nan)
+        self.angle = np.full(len(cars), np.nan)                 # the virtual angle last sent (rad)
         self.measured = np.zeros(len(cars))
         self.heading = self.body_states()[:, 0].copy()
 
@@ -136,24 +193,33 @@ class CarComputer(Computer):
 
     def command(self, kind, remaining, sign, top, curvature, ahead, twist):
         """Steer for the segment's curvature (turning in before a bend) and set the throttle on the braking approach."""
-        curvature = self._anticipated(curvature, *ahead)
-        changed = np.flatnonzero(curvature != self.curvature)
-        for i in changed:
-            self.robots[i].steer(self.belief.command(np.arctan(self.wheelbase[i] * curvature[i])))
-        self.curvature = curvature.copy()
-        approach = np.sqrt(2 * BRAKE * np.maximum(remaining, 0.0))       # v = √(2·a·remaining)
+        curvature, share = self._anticipated(curvature, *ahead)
+        angle = steering_angle(curvature, self.measured, self.wheelbase, self.belief.slip)
+        slew = share * self.belief.rate * CONTROL_PERIOD             # a turn-in due within the cycle
+        angle = np.where(np.isnan(self.angle), angle, self.angle + np.clip(angle - self.angle, -slew, slew))
+        steering = self.belief.command(angle)
+        for i in np.flatnonzero(steering != self.steering):
+            self.robots[i].steer(steering[i])
+        self.steering, self.angle = steering, angle
+        approach = np.sqrt(2 * BRAKE * np.maximum(remaining, 0.0)) - BRAKE * self.lag   # v = √(2·a·rem) − a·T
         speed = np.minimum(top, np.maximum(approach, _CREEP))
         self.motors(np.where(kind == STRAIGHT, sign * speed, 0.0))
 
     def _anticipated(self, curvature, left, following):
-        """The curvature to steer for: the next segment's once this one has less left (m) than the
-        car covers in half the servo's travel to it plus its response lag (:data:`RESPONSE`), as a
+        """The curvature to steer for, and the share of the coming cycle to slew toward it (1 but for a
+        turn-in due within the cycle): the next segment's once this one has less left (m) than the
+        car covers in half the servo's travel to it plus its response lag (:func:`response`), as a
         driver turns in before a bend, so that the car's turning is centred on the segments'
         junction and each curve gets its whole turn (also the lap's last, which ends at the stop).
+        Where that point falls within the coming cycle's travel, the servo is sent only as far as
+        it slews in the part of the cycle past the point, as though commanded there.
         """
         travel = np.abs(np.arctan(self.wheelbase * following) - np.arctan(self.wheelbase * curvature))
-        lead = np.abs(self.measured) * (travel / self.belief.rate / 2 + RESPONSE)   # v · (Δδ/(2·rate) + τ)
-        return np.where(left <= lead, following, curvature)
+        v = np.abs(self.measured)
+        lead = v * (travel / self.belief.rate / 2 + response(v, self.belief.slip))   # v · (Δδ/(2·rate) + τ)
+        cycle = np.maximum(v * CONTROL_PERIOD, 1e-12)                   # the coming cycle's travel (m)
+        share = np.clip((lead + cycle - left) / cycle, 0.0, 1.0)
+        return np.where(share > 0.0, following, curvature), np.where(share > 0.0, share, 1.0)
 
     def motors(self, speed):
         """Throttle for ``speed`` (m/s; 0 brakes to a stop): feed-forward plus the encoders' speed

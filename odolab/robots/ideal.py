@@ -12,8 +12,9 @@ physics alone:
 * a car's rear wheels roll without slip; the motor's torque accelerates the car's
   mass (and the wheels' spin inertia) along its heading, and it turns on the
   bicycle model of its true wheelbase with the true servo's steering angle, which
-  slews at the servo's rate; the path's curvature follows it with the physical car's
-  response lag (:data:`~odolab.robots.carlike.RESPONSE`, a first-order lag);
+  slews at the servo's rate; the path's curvature follows it with the servo's settling
+  (:data:`~odolab.robots.carlike.SERVO_SETTLE`, a first-order lag: the twin's tyres take up
+  no slip angles, which make the physical car's yaw lag more, :func:`~odolab.robots.carlike.response`);
 * a quadruped's joints reach the engine's set points at once, and its paws never slip:
   the trunk moves as its support paws say (§4's rules of He & Chen,
   :func:`~odolab.kinematics.legs.stance_increments`, with its true legs), the triangle
@@ -33,7 +34,7 @@ from odolab.kinematics import odometry
 from odolab.kinematics.geometry import NOMINAL_LEGS, CarGeometry, DiffDriveGeometry
 from odolab.kinematics.legs import paw_coordinates, stance_increments, support_paws
 from odolab.physics.paws import Joints
-from odolab.robots.carlike import RESPONSE, CarBuild, CarComputer, Steering
+from odolab.robots.carlike import SERVO_SETTLE, CarBuild, CarComputer, Steering
 from odolab.robots.computer import CONTROL_PERIOD
 from odolab.robots.diffdrive import DiffDriveBuild, DiffDriveComputer
 from odolab.robots.gait import Engine
@@ -227,11 +228,12 @@ class IdealCar:
         """Advance the twins by ``dt`` s along the headings of their rear axles."""
         wheels, w, rows, radius = world.wheels, c["wheels"], c["rows"], c["radius"]
         speed = wheels.speed[rows] + (wheels.torque[w] / radius).sum(axis=1) / c["mass"] * dt  # m dv = Σ τ/r dt
-        slew = c["rate"] * dt
-        wheels.servo[rows] += np.clip(wheels.steer[rows] - wheels.servo[rows], -slew, slew)
-        servo_kappa = np.tan(wheels.servo[rows]) / c["wheelbase"]               # bicycle model: κ = tan δ / L
-        wheels.kappa[rows] += (servo_kappa - wheels.kappa[rows]) * -np.expm1(-dt / RESPONSE)   # first-order lag
-        ds, dth = speed * dt, speed * dt * wheels.kappa[rows]
+        slew, servo, kappa = c["rate"] * dt, wheels.servo[rows].copy(), wheels.kappa[rows].copy()
+        wheels.servo[rows] += np.clip(wheels.steer[rows] - servo, -slew, slew)
+        servo_kappa = np.tan((servo + wheels.servo[rows]) / 2) / c["wheelbase"]     # bicycle model: κ = tan δ / L
+        wheels.kappa[rows] += (servo_kappa - kappa) * -np.expm1(-dt / SERVO_SETTLE)   # first-order lag
+        ds = speed * dt
+        dth = ds * (kappa + wheels.kappa[rows]) / 2                                 # the step's mean curvature
         wheels.omega[w] = np.column_stack([ds + dth * c["tread"] / 2, ds - dth * c["tread"] / 2]) / radius / dt
         wheels.phi[w] += wheels.omega[w] * dt
         _move(wheels, rows, c["offset"], ds, dth, dt)
