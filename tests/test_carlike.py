@@ -324,6 +324,24 @@ def test_table4_and_table3_give_the_laps_scatter_the_paired_t_implies():
     assert implied["orientation", "cw"][1] / implied["orientation", "ccw"][2] > 20      # the paper's asymmetry
 
 
+def test_the_papers_lap_differences_scatter_with_their_mean_and_the_kits_with_the_servos_jitter():
+    """Table 4's s_d / |d̄| = √n / |t| is alike both ways round, though s_d is 20–40× larger CW; the
+    kit's s_d is the servo's jitter (each lap turns a little more or less), the same both ways.
+    """
+    from dataclasses import replace
+
+    from odolab.experiments.steering import TrackNoise
+    relative = {key: np.sqrt(30) / abs(t) for key, t in PAPER_TABLE4.items()}
+    assert 1 < relative["orientation", "ccw"] / relative["orientation", "cw"] < 2
+    sd = {}
+    for label, noise in (("jitter", TrackNoise()), ("none", replace(TrackNoise(), steer_jitter=0.0))):
+        tests = track_protocol(runs=6, seed=5, noise=noise).t_tests("small_angle", "paper")
+        sd[label] = {d: tests["orientation", d].sd for d in ("cw", "ccw")}
+    for d in ("cw", "ccw"):
+        assert sd["none"][d] < sd["jitter"][d] / 4
+    assert 0.5 < sd["jitter"]["cw"] / sd["jitter"]["ccw"] < 2
+
+
 def test_the_lap_scatter_table_gives_the_kits_figures_beside_the_papers():
     tests = {key: PairedTest(None, 29, None, 0.0, -0.1, 0.1, sd) for key, sd in
              ((("position", "cw"), 0.019), (("position", "ccw"), 0.003),
