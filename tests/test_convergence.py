@@ -58,6 +58,13 @@ def test_the_spins_wheel_base_is_converged():
 def test_the_quadrupeds_headline_is_converged():
     """The floor's bumps last a bump period, not a step: drawn every step, a finer step met other
     bumps and MBO/direct moved by 0.29 (0.287 -> 0.580).
+
+    Not yet converged at other settings (#20 item 2): this search (15 generations, popsize 6)
+    moves 0.041; popsize 8 moves 0.20, 60 generations 0.095, 200 generations 0.11. Two causes,
+    measured on seed 0: the walks move 5.2 mm RMS (27 mm at most, 1.2° RMS) when the step is
+    halved, the sweeps hardly matter, and with MBO's legs held that alone moves the ratio 0.046;
+    and the search lands in one of many optima of near-equal fitness, whose ratios span
+    0.29-0.41 over search seeds 0-5 on the same walks.
     """
     def figures():
         return {"mbo_over_direct": quad.quadruped_protocol(maxiter=15, popsize=6).mbo_over_direct}
