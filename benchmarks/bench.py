@@ -107,27 +107,29 @@ def convergence_figures(runs=30, generations=15):
     """
     track = track_protocol(runs=1, noise="none")
     spin = line_spin_protocol(DiffDriveErrors(0.01, 0.01, -0.0084).apply(DiffDriveGeometry()))
-    quadruped = quad.quadruped_protocol(maxiter=generations, popsize=6)
+    walks = quad.protocol_walks()
+    quadruped = quad.quadruped_protocol(maxiter=generations, popsize=6, walks=walks)
     return {"track_exact_E_b": track.calibrations["exact"].E_b, "track_paper_E_b": track.calibrations["paper"].E_b,
             "track_paper_E_d": track.calibrations["paper"].E_d,
             "spin_wheel_base_mm": spin.calibrated.wheel_base * 1000,
-            "quadruped_mbo_over_direct": quadruped.mbo_over_direct}
+            "quadruped_mbo_over_direct": quadruped.mbo_over_direct}, walks[0] + walks[1]
 
 
 def convergence(runs=30, generations=15):
     """Each figure's absolute shift between the default numerics and 8× sweeps with half the step
     (:func:`odolab.physics.world.refined`), and the seconds each setting took.
     """
-    default, default_s = _timed(convergence_figures, runs, generations)
+    (default, walks), default_s = _timed(convergence_figures, runs, generations)
     noisy = track_protocol(runs=runs)
     with refined(step=0.5, sweeps=8):
-        fine, fine_s = _timed(convergence_figures, runs, generations)
+        (fine, fine_walks), fine_s = _timed(convergence_figures, runs, generations)
         noisy_fine = track_protocol(runs=runs)
     single = estimate_spread(noisy.runs, CarGeometry(), noisy.straight, noisy.radius, laps=(1,))[1][0]
     noisy_shift = abs(noisy_fine.calibrations["exact"].E_b - noisy.calibrations["exact"].E_b)
     return {"shift": {name: abs(fine[name] - default[name]) for name in default},
             "bound": CONVERGENCE_BOUNDS, "default": default, "refined": fine,
             "default_s": default_s, "refined_s": fine_s,
+            "quadruped_walks": wk.walk_shift(walks, fine_walks),
             "noisy": {"track_exact_E_b_shift": noisy_shift,
                       "track_exact_E_b_standard_error": float(single.std(ddof=1) / np.sqrt(len(single)))}}
 
@@ -288,6 +290,9 @@ def _convergence_lines(converged):
     for name, shift in converged["shift"].items():
         bound = converged["bound"][name]
         lines.append(f"  {name:26} moves {shift:.2g} (bound {bound:g}){'' if shift <= bound else '  OVER'}")
+    walks = converged["quadruped_walks"]
+    lines.append(f"  quadruped walks' true ends move {walks['rms_mm']:.2g} mm RMS ({walks['max_mm']:.2g} mm at most), "
+                 f"their headings {walks['heading_rms_deg']:.2g}° RMS")
     noisy = converged["noisy"]
     lines.append(f"  with noise, 30 + 30 laps: exact E_b moves {noisy['track_exact_E_b_shift']:.2g}, "
                  f"its standard error {noisy['track_exact_E_b_standard_error']:.2g}")

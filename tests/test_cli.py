@@ -5,8 +5,10 @@ import json
 import shlex
 import subprocess
 import sys
+import types
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from odolab.cli import build_parser, main
@@ -122,8 +124,10 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
     monkeypatch.setattr(bench, "line_spin_protocol", functools.partial(bench.line_spin_protocol, runs=1))
     monkeypatch.setattr(commands, "_bench_module", lambda: bench)
     # the convergence figures themselves are tested in test_convergence.py; here the one world's dt
-    monkeypatch.setattr(bench, "convergence_figures", lambda runs, generations: {
-        name: bench.World(dt=0.01).dt for name in bench.CONVERGENCE_BOUNDS})
+    def figures(runs, generations):
+        dt = bench.World(dt=0.01).dt
+        return {name: dt for name in bench.CONVERGENCE_BOUNDS}, [types.SimpleNamespace(true=np.array([dt, 0.0, 0.0]))]
+    monkeypatch.setattr(bench, "convergence_figures", figures)
     assert main(["bench", "--runs", "2", "--generations", "2", "--no-notebooks", "--json"]) == 1
     figures = json.loads(capsys.readouterr().out)
     assert figures["errors"] == {"quadruped_steps": "ConnectionError: Failed to resolve 'raw.githubusercontent.com'"}
@@ -143,6 +147,7 @@ def test_bench_reports_ratios_measured_in_one_run_and_survives_a_failing_part(mo
     converged = figures["convergence"]
     assert set(converged["shift"]) == set(bench.CONVERGENCE_BOUNDS)
     assert converged["shift"]["track_exact_E_b"] == pytest.approx(0.005)     # the step halved: 0.01 → 0.005
+    assert converged["quadruped_walks"]["rms_mm"] == pytest.approx(5.0)      # the walk's end moved by as much
     assert "track_exact_E_b" in bench.format_report(figures)
 
 

@@ -100,7 +100,8 @@ def test_the_quadruped_and_its_twin_share_the_computer_and_the_engines_angles():
     assert Quadruped.Computer is IdealQuadruped.Computer
     twin, physics = _walk("ideal quadruped")[0], _walk("quadruped")[0]
     # the twin's joints are the engine's set points; the robot's lag behind them, read with noise
-    assert np.abs(physics.angles - twin.angles).max() < 0.1
+    # (0.105 rad at most here: the servo lag is solved exactly; the Euler step it replaced moved 10 % further)
+    assert np.abs(physics.angles - twin.angles).max() < 0.15
     assert np.abs(physics.angles - twin.angles).mean() > 1e-4
 
 

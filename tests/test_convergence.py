@@ -10,10 +10,11 @@ from odolab.errors import DiffDriveErrors
 from odolab.experiments import quadruped as quad
 from odolab.experiments.diffdrive import line_spin_protocol
 from odolab.experiments.track import track_protocol
+from odolab.experiments.walks import walk_shift
 from odolab.kinematics.geometry import DiffDriveGeometry
 from odolab.physics.world import World, refined
 
-BOUNDS = {"E": 1e-4, "wheel_base_mm": 0.05, "mbo_over_direct": 0.05}
+BOUNDS = {"E": 1e-4, "wheel_base_mm": 0.05, "walks_rms_mm": 5.0, "walks_heading_rms_deg": 1.0}
 
 
 def _shift(figures):
@@ -55,17 +56,24 @@ def test_the_spins_wheel_base_is_converged():
     assert _shift(figures)["wheel_base_mm"] <= BOUNDS["wheel_base_mm"]
 
 
-def test_the_quadrupeds_headline_is_converged():
-    """The floor's bumps last a bump period, not a step: drawn every step, a finer step met other
-    bumps and MBO/direct moved by 0.29 (0.287 -> 0.580).
+def test_the_quadrupeds_walks_are_converged():
+    """The walks' true ends move little when the step is halved and the sweeps multiplied by 8.
 
-    Not yet converged at other settings (#20 item 2): this search (15 generations, popsize 6)
-    moves 0.041; popsize 8 moves 0.20, 60 generations 0.095, 200 generations 0.11. Two causes,
-    measured on seed 0: the walks move 5.2 mm RMS (27 mm at most, 1.2° RMS) when the step is
-    halved, the sweeps hardly matter, and with MBO's legs held that alone moves the ratio 0.046;
-    and the search lands in one of many optima of near-equal fitness, whose ratios span
-    0.29-0.41 over search seeds 0-5 on the same walks.
+    Seed 0, RMS of the position change and of the heading change over the protocol's walks:
+    7.4 mm and 1.23° when each half-cycle had 62 or 63 steps and the servos took Euler steps,
+    3.8 mm and 0.49° now.  The floor's bumps last a bump period, not a step (drawn every step, a
+    finer step met other bumps and MBO/direct moved by 0.29).
+
+    MBO/direct itself is not bounded here (#20 item 2): on the same walks its search lands in
+    one of many optima of near-equal fitness (0.29–0.41 over search seeds 0–5 at 60
+    generations), and with MBO's legs held a few millimetres of walk move it by 0.03–0.08,
+    because it is a median of ratios of errors of a few centimetres.  ``odolab bench`` reports
+    its shift beside its bound.
     """
     def figures():
-        return {"mbo_over_direct": quad.quadruped_protocol(maxiter=15, popsize=6).mbo_over_direct}
-    assert _shift(figures)["mbo_over_direct"] <= BOUNDS["mbo_over_direct"]
+        return quad.protocol_walks()
+    default = figures()
+    with refined(step=0.5, sweeps=8):
+        fine = figures()
+    shift = walk_shift(default[0] + default[1], fine[0] + fine[1])
+    assert shift["rms_mm"] <= BOUNDS["walks_rms_mm"] and shift["heading_rms_deg"] <= BOUNDS["walks_heading_rms_deg"]

@@ -208,9 +208,71 @@ def test_engine_takes_a_new_command_at_the_next_half_cycle_and_ramps():
     for _ in range(10):                                  # 40 ms: still inside the half-cycle
         engine.step(0.004)
     assert engine.speed[0, 0] == first
-    for _ in range(180):                                 # to 0.764 s: three more half-cycles
+    for _ in range(3 * round(gait.half_period / 0.004) - 10):   # to 0.772 s: three more half-cycles
         engine.step(0.004)
     assert engine.speed[0, 0] == pytest.approx(min(0.3, 4 * first))
+
+
+def test_every_half_cycle_has_the_same_number_of_steps():
+    """A half-cycle is a whole number of the computer's frames; at 0.25 s (62.5 steps of 4 ms) the
+    half-cycles alternated 62 and 63 steps, and a straight trot yawed.
+    """
+    with pytest.raises(ValueError, match="half_period must be a whole number of 0.008 s frames, got 0.25"):
+        Gait(half_period=0.25)
+    for dt in (0.004, 0.002, 0.008 / 3):
+        engine = Engine(1)
+        engine.set_command(0, (0.2, 0.0, 0.0))
+        pairs = [int(engine.stance_pair[0]) for _ in range(int(round(8 * engine.gait.half_period / dt)))
+                 if engine.step(dt) is not None]
+        swaps = np.flatnonzero(np.diff(pairs)) + 1
+        assert len(swaps) >= 6 and set(np.diff(swaps)) == {round(engine.gait.half_period / dt)}
+
+
+def test_a_servo_moves_a_joint_as_far_in_one_step_as_in_four():
+    """The servo's lag is solved exactly over a step (it was a forward-Euler step)."""
+    from scipy.integrate import solve_ivp
+
+    from odolab.physics.paws import servo_rate
+    gain, rate = 50.0, 7.0
+    errors = np.array([-1.0, -0.2, -0.01, 0.0, 0.005, 0.14, 0.5, 2.0])      # rad: below and above rate/gain
+    one = errors - servo_rate(errors, gain, rate, 0.004) * 0.004
+    four = errors.copy()
+    for _ in range(4):
+        four = four - servo_rate(four, gain, rate, 0.001) * 0.001
+    assert np.abs(one - four).max() < 1e-12
+    ode = solve_ivp(lambda t, e: -np.clip(gain * e, -rate, rate), (0.0, 0.004), errors, rtol=1e-11, atol=1e-13)
+    assert np.abs(one - ode.y[:, -1]).max() < 1e-9
+
+
+def test_a_joint_at_rest_keeps_its_gearbox_play_where_it_last_pushed_it():
+    """A settling servo crawls at rates whose sign its last bits decide (exp differs in the last bit
+    from one CPU to the next); the play's side must not flicker with it.
+    """
+    from odolab.sensors import JointSensors
+    world = World(dt=0.004)
+    robot = Quadruped(world, backlash=0.01)
+    computer = Quadruped.Computer([robot], sensors=JointSensors(world.rng, 0.0, 0.0))
+    computer.command(np.array([PAUSE]), *[None] * 5, np.zeros((1, 3)))   # standing: the engine's frame
+    joints = robot.joints
+    joints.q_dot[:] = 1.0
+    pushed = computer.sample()["angles"]
+    joints.q_dot[:] = -1e-15                                         # at rest, by the last bits
+    assert np.array_equal(computer.sample()["angles"], pushed)
+    joints.q_dot[:] = -1.0
+    assert np.allclose(pushed - computer.sample()["angles"], 0.01)   # pushed back: the whole play
+
+
+def test_a_straight_trot_does_not_yaw_with_the_step():
+    """With the data sheet's legs on a grippy, even floor, a 6 s forward trot ends with the same
+    heading at a 4 ms and a 2 ms step (0.42° apart when the half-cycles alternated 62 and 63 steps).
+    """
+    from odolab.physics.world import refined
+    setup = wk.WalkSetup(floor=2.0, patch_factor=(1.0, 1.0), roughness=0.0, knee_twist=0.0, wear=(1.0, 1.0),
+                         legs=NOMINAL_LEGS)
+    heading = [wk.walk([wk.EXPERIMENT1[0]], setup)[0].true[2]]
+    with refined(step=0.5, sweeps=1):
+        heading.append(wk.walk([wk.EXPERIMENT1[0]], setup)[0].true[2])
+    assert abs(np.degrees(heading[0] - heading[1])) < 0.1
 
 
 @pytest.mark.parametrize("command, match", [
@@ -299,10 +361,14 @@ def test_walks_are_deterministic():
 
 # -- MBO calibration recovers an injected leg error's effect --------------------------------
 
+CLEAN_LEGS = NOMINAL_LEGS.perturbed(lower=0.1, zero=(0.04, 0.0, -0.05))
+"""The clean lab's true legs: long lower legs, two zeros off."""
+
+
 @pytest.fixture(scope="module")
 def clean_lab():
     """Training and test walks with long lower legs, exact camera, uniform floor, no wear."""
-    setup = wk.WalkSetup(legs=NOMINAL_LEGS.perturbed(lower=0.1, zero=(0.04, 0.0, -0.05)), wear=(1.0, 1.0),
+    setup = wk.WalkSetup(legs=CLEAN_LEGS, wear=(1.0, 1.0),
                          patches=0, roughness=0.0, camera_xy=0.0, camera_theta=0.0)
     logs = wk.walk(wk.TRAINING + wk.EXPERIMENT2[:3], setup, seed=3)
     return logs[:12], logs[12:]
@@ -313,11 +379,15 @@ def test_mbo_calibration_recovers_an_injected_leg_error(clean_lab):
     fit = mbo.calibrate([t.angles for t in training], [t.measured for t in training], seed=1,
                         maxiter=25, popsize=5)
     assert fit.fitness < 0.2 * fit.nominal_fitness
+    recoverable = 0
     for log in tests:
         ref = mbo.to_paper_units(log.true)
-        before = mbo.combined_error(ref, mbo.to_paper_units(mbo.displacement(NOMINAL_LEGS, log.angles)))
-        after = mbo.combined_error(ref, mbo.to_paper_units(mbo.displacement(fit.legs, log.angles)))
-        assert after < 0.5 * before
+        before, after, true = (mbo.combined_error(ref, mbo.to_paper_units(mbo.displacement(legs, log.angles)))
+                               for legs in (NOMINAL_LEGS, fit.legs, CLEAN_LEGS))
+        if true < 0.5 * before:               # the legs' error is what the nominal model misses here
+            recoverable += 1
+            assert after < 0.5 * before
+    assert recoverable >= 2   # Ψ1, Ψ2; in Ψ3's turns the paws scrub: the true legs miss 85–95, the nominal 55–59
 
 
 def test_cli_quadruped_json_has_the_documented_keys(capsys):

@@ -176,8 +176,9 @@ def _paw_reference(solver, body, r, u_world, dt, iterations):
         inv_m, inv_i = solver._inv_mass[k], solver._inv_moment[k]
         vel, om = list(body[k, 3:5]), body[k, 5]
         limits, ks, impulse = [], [], []
+        share = solver.share[k] * contact
         for leg in range(4):
-            load = solver._weight[k] / n if contact[leg] else 0.0
+            load = solver._weight[k] * share[leg] / share.sum()
             friction = solver.world.mu * load
             limits.append(min(friction, solver._force[k, 0]) * dt * contact[leg])
             rx, ry = r[k, leg]
@@ -218,6 +219,7 @@ def test_paw_solver_agrees_with_the_per_paw_reference(seed):
     solver._build()
     solver.contact = rng.random((3, 4)) < 0.7
     solver.contact[:, 0] = True                                 # every robot stands on a paw
+    solver.share = np.where(solver.contact, rng.uniform(0.05, 1.0, (3, 4)), 0.0)   # paws coming down carry less
     solver._warm = rng.normal(0.0, 0.02, (3, 4, 2))
     body = np.column_stack([rng.uniform(-3, 3, 3), rng.normal(0, 1, (3, 2)), rng.normal(0, 0.3, (3, 2)),
                             rng.normal(0, 1, 3)])

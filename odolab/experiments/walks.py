@@ -289,3 +289,16 @@ def footprints(log, setup=WalkSetup()):
     world = np.stack([pose[:, None, 0] + c * local[..., 0] - s * local[..., 1],
                       pose[:, None, 1] + s * local[..., 0] + c * local[..., 1]], axis=-1)
     return world.reshape(-1, 2), np.repeat(pair[middles], 2)
+
+
+def walk_shift(logs, others):
+    """How far the same walks ended apart in two runs (e.g. two solver settings): the RMS and the
+    largest difference of their true final positions (mm) and the RMS of their headings (°), as
+    {"rms_mm", "max_mm", "heading_rms_deg"}.
+    """
+    a, b = (np.array([log.true for log in runs]) for runs in (logs, others))
+    if a.shape != b.shape or a.size == 0:
+        raise ValueError(f"need the same walks twice, got {len(a)} and {len(b)}")
+    d = (b - a) * [1000.0, 1000.0, 180.0 / np.pi]                     # mm, mm, °
+    return {"rms_mm": float(np.sqrt((d[:, :2] ** 2).sum(axis=1).mean())), "max_mm": float(np.hypot(*d[:, :2].T).max()),
+            "heading_rms_deg": float(np.sqrt((d[:, 2] ** 2).mean()))}

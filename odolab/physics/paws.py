@@ -5,9 +5,12 @@ Each step, for every quadruped (see :mod:`odolab.robots.quadruped`):
 1. the joints' targets are the next set point of the frame the robots' computer sent
    (:meth:`PawSolver.follow`; held once the frame is used up);
 2. each joint's servo moves toward its target at a rate ``gain·error``, capped at
-   the servo's top speed (both scaled by the servo's ``wear``);
-3. the paws that touch the floor (the lower diagonal pair, plus any paw level
-   with it, so all four when standing) each carry an equal share of the weight;
+   the servo's top speed (both scaled by the servo's ``wear``), integrated exactly over
+   the step (:func:`servo_rate`);
+3. the paws that touch the floor (the lower diagonal pair, plus any paw within the
+   build's ``contact_tolerance`` of it, so all four when standing) share the weight: the
+   support pair fully, a paw above them less the higher it is (none at the tolerance),
+   so a paw takes its load as it comes down, not all at once in one step;
 4. for every paw on the floor, the solver finds the horizontal impulse that would
    keep the paw still on the floor while the leg moves it relative to the trunk.
    That impulse pushes the trunk and is bounded twice: by friction (μ·N·dt:
@@ -82,6 +85,8 @@ class PawSolver(Joints):
         super().__init__()
         self.world = world
         self.contact = np.zeros((0, 4), dtype=bool)
+        self.share = np.zeros((0, 4))
+        """Each paw's weight in the load sharing (R, 4): 1 at the support pair's height, 0 at the tolerance above."""
         self.slip = np.zeros((0, 4))
         self._warm = np.zeros((0, 4, 2))
         self._dirty = False
@@ -100,6 +105,7 @@ class PawSolver(Joints):
         """Register ``robot`` standing with joint angles ``stance`` (4, 3) in rad, its targets; return its index."""
         index = super().add(robot, stance)
         self.contact = np.concatenate([self.contact, np.ones((1, 4), dtype=bool)])
+        self.share = np.concatenate([self.share, np.ones((1, 4))])
         self.slip = np.concatenate([self.slip, np.zeros((1, 4))])
         self._warm = np.concatenate([self._warm, np.zeros((1, 4, 2))])
         self._dirty = True
@@ -139,7 +145,7 @@ class PawSolver(Joints):
             self._build()
         targets = self.next_targets()
         rec = self.world.bodies.read().copy()
-        q_dot = np.clip(self._gain * (targets - self.q), -self._rate, self._rate)
+        q_dot = servo_rate(targets - self.q, self._gain, self._rate, dt)
         paws, jac = self._paws_and_jacobian()
         u_cmd = np.einsum("rlij,rlj->rli", jac, q_dot)                  # body frame, m/s
         self.contact = self._contacts(paws)
@@ -167,11 +173,12 @@ class PawSolver(Joints):
         return paws, np.moveaxis((poses[1:, ..., :2] - paws[..., :2]) / _EPS, 0, -1)
 
     def _contacts(self, paws):
-        """Paws on the floor: the support pair and any paw level with it."""
+        """Paws on the floor: the support pair and any paw within the tolerance above it (sets :attr:`share`)."""
         pair = support_pair(paws)
         legs = np.where(pair[:, None] == 0, [0, 3], [1, 2])
         z_support = np.take_along_axis(paws[..., 2], legs, axis=1).mean(axis=1, keepdims=True)
-        return paws[..., 2] <= z_support + self._tolerance
+        self.share = np.clip(1.0 - (paws[..., 2] - z_support) / self._tolerance, 0.0, 1.0)   # 1 → 0 over it
+        return self.share > 0.0
 
     def _solve(self, body, r, u_world, dt):
         """Projected Jacobi over the paws on the floor, each paw seeing its share of the trunk
@@ -179,7 +186,7 @@ class PawSolver(Joints):
         """
         world = self.world
         n_contact = self.contact.sum(axis=1, keepdims=True)
-        load = np.where(self.contact, self._weight[:, None] / n_contact, 0.0)   # N = m·g / paws down
+        load = self._weight[:, None] * self.share / self.share.sum(axis=1, keepdims=True)   # N = m·g·share/Σshare
         friction = friction_force(world, load, body[:, None, 1:3] + r)           # μ·N at each paw
         limit = np.minimum(friction, self._force) * dt * self.contact
         im, ii = self._inv_mass[:, None] * n_contact, self._inv_moment[:, None] * n_contact  # mass splitting
@@ -203,6 +210,22 @@ class PawSolver(Joints):
         ground = vel[:, None] + _cross(om, r) + u_world
         self.slip = np.where(self.contact & ~yielded, np.hypot(ground[..., 0], ground[..., 1]), 0.0)
         return vel, om, yielded
+
+
+def servo_rate(error, gain, rate, dt):
+    """Mean rate (rad/s) over a step of ``dt`` s of servos ``error`` (rad) from a target held for
+    the step, each moving at ``gain``·error (1/s) capped at ``rate`` (rad/s): the exact solution of
+    ė = −min(gain·|e|, rate)·sign(e), so a step of 4 ms moves a joint as four of 1 ms do.
+
+    >>> round(float(servo_rate(np.array(1.0), 50.0, 7.0, 0.004)), 9)   # at the cap all step: 7 rad/s
+    7.0
+    >>> round(float(servo_rate(np.array(0.01), 50.0, 7.0, 0.004) / 0.01), 4)   # (1 − e^(−0.2))/0.004 s
+    45.3173
+    """
+    a = np.abs(error)
+    capped = np.clip((a - rate / gain) / rate, 0.0, dt)              # s at the cap, until |e| = rate/gain
+    left = (a - rate * capped) * np.exp(-gain * (dt - capped))       # then |e|·exp(−gain·t)
+    return np.sign(error) * (a - left) / dt
 
 
 def _pair(x, y):

@@ -26,6 +26,7 @@ import numpy as np
 from odolab._validate import check_range
 from odolab.kinematics.geometry import NOMINAL_LEGS
 from odolab.kinematics.legs import PAIRS, joint_angles
+from odolab.sensors import JOINT_PERIOD
 
 LIMITS = (0.35, 0.25, np.radians(200.0))
 """Largest |forward| (m/s), |sideways| (m/s) and |turn| (rad/s) command of the gait."""
@@ -35,8 +36,11 @@ LIMITS = (0.35, 0.25, np.radians(200.0))
 class Gait:
     """Trot-gait settings (SI units)."""
 
-    half_period: float = 0.25
-    """Duration of one stance (= one swing) phase (s)."""
+    half_period: float = 0.256
+    """Duration of one stance (= one swing) phase (s): a whole number of the computer's frames
+    (32 of :data:`~odolab.sensors.JOINT_PERIOD`), as on a real engine, so every half-cycle has the
+    same number of steps.  (At 0.25 s, 62.5 steps of 4 ms, the half-cycles alternated 62 and 63
+    steps, the two diagonals walked differently, and a straight trot yawed 0.43° in 6 s.)"""
     height: float = 0.115
     """Rotator height above the floor while standing (m)."""
     lift: float = 0.02
@@ -51,6 +55,13 @@ class Gait:
     """Ramp limit while slowing down: m/s², m/s², rad/s²."""
     max_stride: float = 0.1
     """Longest paw stroke per stance phase (m)."""
+
+    def __post_init__(self):
+        """A half-cycle must be a whole number of the computer's frames."""
+        frames = self.half_period / JOINT_PERIOD
+        if not (frames >= 1 and abs(frames - round(frames)) < 1e-9):
+            raise ValueError(f"half_period must be a whole number of {JOINT_PERIOD} s frames, "
+                             f"got {self.half_period!r} s")
 
     def neutral(self):
         """Neutral paw positions (4, 2) in the body frame (m)."""
@@ -122,14 +133,14 @@ class Engine:
         starting = ~self.walking & np.any(self.command != 0.0, axis=1)
         self.walking |= starting
         self.phase[self.walking] += dt / self.gait.half_period
-        boundary = starting | (self.phase >= 1.0)
+        boundary = starting | (self.phase >= 1.0 - 1e-9)          # a whole number of steps, less rounding
         if boundary.any():
             self._boundary(boundary, starting)
         return self.targets()
 
     def _boundary(self, mask, starting):
         """Start a new half-cycle: swap the pairs, ramp the speed, plan the strokes."""
-        self.phase[mask & ~starting] -= 1.0
+        self.phase[mask & ~starting] = np.maximum(self.phase[mask & ~starting] - 1.0, 0.0)
         self.phase[starting] = 0.0
         self.stance_pair[mask & ~starting] ^= 1
         self.start[mask] = self.end[mask]

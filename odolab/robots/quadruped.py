@@ -64,6 +64,11 @@ class JointLog:
     pose: np.ndarray = field(repr=False)
 
 
+SETTLED = 1e-6
+"""A joint slower than this (rad/s) is at rest: its gearbox's play stays on the side it was pushed to
+(a servo settling toward its target crawls at ever smaller rates, whose sign its last bits decide)."""
+
+
 class QuadrupedComputer:
     """The onboard computers of every quadruped of a world: walking engine, joint sensors, servos.
 
@@ -99,6 +104,8 @@ class QuadrupedComputer:
         self.rows = [self.joints.body_index(r.trunk) for r in robots]
         self._twist = np.full((len(robots), 3), np.nan)
         self._engine = None
+        self._side = np.zeros((len(robots), 4, 3))
+        """Which side of its gearbox's play each joint last moved to (−1, 0 at the start, +1)."""
 
     def read(self):
         """No odometric progress: a quadruped's segments are timed (arrays (K,) of zeros)."""
@@ -119,7 +126,9 @@ class QuadrupedComputer:
     def sample(self):
         """The joint sensors' readings (on each gearbox's motor side), the engine, and the true trunk pose."""
         joints = self.joints
-        motor_side = joints.q + self.play * np.sign(joints.q_dot)           # the gearbox's play
+        moving = np.abs(joints.q_dot) > SETTLED                              # at rest, a joint stays where it
+        self._side = np.where(moving, np.sign(joints.q_dot), self._side)     # last pushed its play
+        motor_side = joints.q + self.play * self._side                       # the gearbox's play
         angles = self.sensors.read(motor_side)
         state = joints.body_states(self.rows)                            # angle, x, y, ...
         return {"angles": angles, **self._engine, "pose": state[:, [1, 2, 0]]}
